@@ -235,19 +235,22 @@ def _resolve_threads(threads: int | None) -> int:
 
 class _ContactArrays:
     """Candidate contacts (rows (i, j), j = -1 - k for wall k) with their history (which also holds what
-    each did in the last step) and state; remapped by contact key when the neighbour list is rebuilt."""
+    each did in the last step) and state; remapped by contact key when the neighbour list is rebuilt.
+    ``live`` is the pair loop's work space (:func:`graindem._kernels.contacts.pair_forces`)."""
 
     def __init__(self, index: NDArray[np.int64], history: NDArray[np.float64]):
         self.index = index
         self.history = history
         # acting in the last step <=> history active; the kernels keep both in step
         self.state = np.where(self.history[:, ACTIVE] > 0.5, ACTING, IDLE).astype(np.int8)
+        self.live = np.empty(len(index), np.uint32)
 
     def keep_acting(self) -> None:
         """Drop the rows of the contacts that do not act (a rebuild carries only the others over), so that
         the old and the new history do not both exist in full (the peak memory of a rebuild)."""
         acting = self.state != IDLE
         self.index, self.history, self.state = self.index[acting], self.history[acting], self.state[acting]
+        self.live = np.empty(len(self.index), np.uint32)
 
     def remapped(self, index: NDArray[np.int64], n: int) -> _ContactArrays:
         return _ContactArrays(index, remap_history(self.index, self.history, index, n))
@@ -559,7 +562,7 @@ class Simulation:
         pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
                     self.inv_inertia, p.material, self.table, c.history, c.state, correct_timing, self.dt,
                     self._reach, self._adhesion_range, self._spin, self._bounds, f_buf, t_buf, self._guard,
-                    self._energy, self.period, self.shear)
+                    self._energy, self.period, self.shear, c.live)
         c = self.wall_contacts
         wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
                     self.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge, wl.velocity,
