@@ -15,6 +15,22 @@ __all__ = ["Observer", "ParticleCsv", "ContactCsv", "EnergyCsv", "ThermoCsv", "V
            "CheckpointWriter", "Recorder", "contact_statistics"]
 
 
+def in_id_order(sim, *arrays):
+    """Per-particle arrays of the simulation in the order of the particles' ids (the same arrays when the
+    particles were never renumbered, :class:`graindem.simulation.Simulation` ``reorder_every``)."""
+    order = sim.particles.by_id()
+    return arrays if order is None else tuple(a[order] for a in arrays)
+
+
+def contacts_by_id(sim) -> dict:
+    """:meth:`graindem.simulation.Simulation.contacts` with i and j (j >= 0) naming particles by id."""
+    c = sim.contacts()
+    ids = sim.particles.ids
+    c["i"] = ids[c["i"]]
+    c["j"] = np.where(c["j"] >= 0, ids[np.maximum(c["j"], 0)], c["j"])
+    return c
+
+
 class Observer:
     """Fires every ``every`` steps (and at step 0), or, with ``interval``, whenever the simulated time has
     passed the next multiple of ``interval`` [s] (and at step 0)."""
@@ -58,7 +74,7 @@ class ParticleCsv(Observer):
 
     def __init__(self, path: str | Path, every: int = 1, interval: float | None = None):
         super().__init__(every, interval)
-        self.series = CsvSeries(path, self.COLUMNS, self.UNITS, "graindem particles; id = particle index",
+        self.series = CsvSeries(path, self.COLUMNS, self.UNITS, "graindem particles, in the order of id",
                                 integers=("step", "id"))
 
     def fire(self, sim) -> None:
@@ -68,10 +84,8 @@ class ParticleCsv(Observer):
         rows[:, 0] = sim.step_count
         rows[:, 1] = sim.time
         rows[:, 2] = np.arange(n)
-        rows[:, 3:6] = p.position
-        rows[:, 6:9] = p.velocity
-        rows[:, 9:12] = p.omega
-        rows[:, 12:15] = sim.force
+        rows[:, 3:6], rows[:, 6:9], rows[:, 9:12], rows[:, 12:15] = in_id_order(sim, p.position, p.velocity, p.omega,
+                                                                                 sim.force)
         self.series.write(rows)
 
     def close(self) -> None:
@@ -79,8 +93,9 @@ class ParticleCsv(Observer):
 
 
 class ContactCsv(Observer):
-    """``contacts.csv``: one row per acting contact. j = -1 - k for wall k. Normal forces are signed along
-    the normal from j to i (positive = repulsive); the tangential force is the one applied to i."""
+    """``contacts.csv``: one row per acting contact, i and j naming particles by id. j = -1 - k for wall k.
+    Normal forces are signed along the normal from j to i (positive = repulsive); the tangential force is the
+    one applied to i."""
 
     COLUMNS = ["step", "time", "i", "j", "overlap", "fn_elastic", "fn_damping", "ft_x", "ft_y", "ft_z",
                "nx", "ny", "nz"]
@@ -93,7 +108,7 @@ class ContactCsv(Observer):
                                 integers=("step", "i", "j"))
 
     def fire(self, sim) -> None:
-        c = sim.contacts()
+        c = contacts_by_id(sim)
         k = len(c["i"])
         rows = np.empty((k, len(self.COLUMNS)))
         rows[:, 0] = sim.step_count
@@ -216,18 +231,21 @@ class VtkWriter(Observer):
         p = sim.particles
         n = len(p)
         name = f"particles_{sim.step_count:09d}.vtu"
-        write_vtu(self.directory / name, p.position, [("vertex", np.arange(n).reshape(-1, 1))], point_data={
-            "id": np.arange(n), "radius": p.radius, "velocity": p.velocity, "omega": p.omega,
-            "force": sim.force, "material": p.material.astype(np.int32)})
+        # points in the order of ids, so that contact lines (between ids) end on their points
+        position, radius, velocity, omega, force, material = in_id_order(sim, p.position, p.radius, p.velocity,
+                                                                         p.omega, sim.force, p.material)
+        write_vtu(self.directory / name, position, [("vertex", np.arange(n).reshape(-1, 1))], point_data={
+            "id": np.arange(n), "radius": radius, "velocity": velocity, "omega": omega,
+            "force": force, "material": material.astype(np.int32)})
         self.particles.add(sim.time, f"{self.directory.name}/{name}")
-        c = sim.contacts()
+        c = contacts_by_id(sim)
         keep = c["overlap"] > 0.0
         i, j, normal, force = c["i"][keep], c["j"][keep], c["normal"][keep], c["force"][keep]
         on_wall = j < 0
         # a wall contact ends at the contact point on the plane: the centre moved by (h - R) along n
-        r_i = p.radius[i[on_wall]]
-        wall_points = p.position[i[on_wall]] + ((c["overlap"][keep][on_wall] - r_i)[:, None] * normal[on_wall])
-        points = np.concatenate([p.position, wall_points])
+        r_i = radius[i[on_wall]]
+        wall_points = position[i[on_wall]] + ((c["overlap"][keep][on_wall] - r_i)[:, None] * normal[on_wall])
+        points = np.concatenate([position, wall_points])
         ends = np.where(on_wall, 0, j)
         ends[on_wall] = n + np.arange(np.count_nonzero(on_wall))
         name = f"contacts_{sim.step_count:09d}.vtu"
@@ -249,15 +267,17 @@ class Hdf5Writer(Observer):
     def __init__(self, path: str | Path, sim, every: int = 1, interval: float | None = None):
         super().__init__(every, interval)
         n = len(sim.particles)
+        radius, material = in_id_order(sim, sim.particles.radius, sim.particles.material)
         self.series = Hdf5Series(path, {k: (u, (n, 3)) for k, u in self.FIELDS.items()},
-                                 {"radius": ("m", sim.particles.radius), "material": ("-", sim.particles.material)},
-                                 "graindem particles")
+                                 {"radius": ("m", radius), "material": ("-", material)}, "graindem particles")
 
     def fire(self, sim) -> None:
         p = sim.particles
-        self.series.write(sim.step_count, sim.time, {"position": p.position, "velocity": p.velocity,
-                                                     "omega": p.omega, "force": sim.force},
-                          static={"radius": p.radius, "material": p.material})
+        position, velocity, omega, force, radius, material = in_id_order(sim, p.position, p.velocity, p.omega,
+                                                                         sim.force, p.radius, p.material)
+        self.series.write(sim.step_count, sim.time, {"position": position, "velocity": velocity,
+                                                     "omega": omega, "force": force},
+                          static={"radius": radius, "material": material})
 
     def close(self) -> None:
         self.series.close()
@@ -293,7 +313,8 @@ class CheckpointWriter(Observer):
 
 class Recorder(Observer):
     """Keeps time series in memory for analysis: ``time`` (T,), ``position``, ``velocity``, ``omega``,
-    ``force`` (T, n, 3), and per step the list of contact dicts of :meth:`Simulation.contacts`."""
+    ``force`` (T, n, 3) in the order of particle ids, and per step the contact dict of
+    :meth:`Simulation.contacts` with i and j naming particles by id (:func:`contacts_by_id`)."""
 
     def __init__(self, every: int = 1):
         super().__init__(every)
@@ -303,11 +324,10 @@ class Recorder(Observer):
     def fire(self, sim) -> None:
         p = sim.particles
         self._frames["time"].append(sim.time)
-        self._frames["position"].append(p.position.copy())
-        self._frames["velocity"].append(p.velocity.copy())
-        self._frames["omega"].append(p.omega.copy())
-        self._frames["force"].append(sim.force.copy())
-        self.contacts.append(sim.contacts())
+        for name, a in zip(("position", "velocity", "omega", "force"),
+                           in_id_order(sim, p.position, p.velocity, p.omega, sim.force), strict=True):
+            self._frames[name].append(a.copy())
+        self.contacts.append(contacts_by_id(sim))
 
     def __getattr__(self, name: str):
         frames = self.__dict__.get("_frames", {})

@@ -54,6 +54,9 @@ class Particles:
     inertia : (n,) moments of inertia about the centre, 2/5 m R^2 for a solid sphere [kg m^2]
     material : (n,) row of each particle in the material table
     flags : (n,) bit flags, see :data:`FIXED`
+    ids : (n,) identity of each particle, a permutation of 0 .. n-1 (default: its index). A simulation that
+        renumbers its particles for memory locality (``reorder_every``) permutes every array, ids with them;
+        outputs are written in the order of ids.
     """
 
     position: NDArray[np.float64]
@@ -64,6 +67,7 @@ class Particles:
     inertia: NDArray[np.float64]
     material: NDArray[np.int32] = field(default_factory=lambda: np.zeros(0, np.int32))
     flags: NDArray[np.uint8] = field(default_factory=lambda: np.zeros(0, np.uint8))
+    ids: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
 
     def __post_init__(self) -> None:
         n = len(self.radius)
@@ -71,6 +75,11 @@ class Particles:
             self.material = np.zeros(n, np.int32)
         if len(self.flags) == 0 and n:
             self.flags = np.zeros(n, np.uint8)
+        if len(self.ids) == 0 and n:
+            self.ids = np.arange(n, dtype=np.int64)
+        self.ids = np.ascontiguousarray(self.ids, dtype=np.int64)
+        if self.ids.shape != (n,) or not np.array_equal(np.sort(self.ids), np.arange(n)):
+            raise InputError(f"must be a permutation of 0 .. {n - 1}", key="ids")
         for name in ("position", "velocity", "omega"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name), dtype=np.float64))
             if getattr(self, name).shape != (n, 3):
@@ -161,9 +170,23 @@ class Particles:
         return (self.mass[:, None] * self.velocity).sum(axis=0)
 
     def concatenate(self, other: Particles) -> Particles:
-        """These particles followed by ``other``'s."""
-        return Particles(**{k: np.concatenate([getattr(self, k), getattr(other, k)])
-                            for k in self.__dataclass_fields__})
+        """These particles followed by ``other``'s, which take the next ids in their order."""
+        joined = {k: np.concatenate([getattr(self, k), getattr(other, k)]) for k in self.__dataclass_fields__}
+        joined["ids"] = np.concatenate([self.ids, len(self) + other.ids])
+        return Particles(**joined)
+
+    def permute(self, order: NDArray[np.int64]) -> None:
+        """Renumber in place: particle k becomes the one that was ``order[k]`` (every array, ids too)."""
+        for k in self.__dataclass_fields__:
+            setattr(self, k, np.ascontiguousarray(getattr(self, k)[order]))
+
+    def by_id(self) -> NDArray[np.int64] | None:
+        """Indices that put the arrays in the order of ids (a[p.by_id()]), or None when they are in it."""
+        if np.array_equal(self.ids, np.arange(len(self))):
+            return None
+        order = np.empty_like(self.ids)
+        order[self.ids] = np.arange(len(self))
+        return order
 
     def copy(self) -> Particles:
         """A deep copy."""

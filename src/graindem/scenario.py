@@ -76,6 +76,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "shear_rate": Key("float", "Lees-Edwards simple shear [1/s]: the periodic images along y slide along x, so "
                                    "that the steady flow is u_x = shear_rate y (needs periodic_x and periodic_y)",
                           0.0),
+        "reorder_every": Key("int", "renumber the particles along a Morton curve at the first neighbour rebuild "
+                                    "and then at least this many steps apart, for memory locality in flows that "
+                                    "mix (outputs stay in the order of particle ids); 0 = never", 0, minimum=0),
     },
     "contact": {
         "model": Key("str", "contact law", "linear", choices=("linear", "hertz_mindlin")),
@@ -357,6 +360,7 @@ class Scenario:
             expected=_concatenate([inlet.template() for inlet in self.make_inlets()]),
             wall_displacement=self.wall_displacement,
             shear_rate=sim["shear_rate"],
+            reorder_every=sim["reorder_every"],
         )
 
     def contact_law(self) -> ContactLaw:

@@ -51,6 +51,7 @@ from ._kernels.law import (
     NHIST,
     NHIST_ROLLING,
     NORMAL,
+    ODD_COLUMNS,
     OVERLAP,
     VIMPACT,
 )
@@ -58,6 +59,7 @@ from .contact import ContactLaw, HertzMindlinContact
 from .contact.table import ALPHA, E_STAR, GAMMA_T, HERTZ_MINDLIN, LAW, MU_ROLL, WORK_OF_ADHESION
 from .errors import InputError, NonFiniteStateError, UnphysicalContactError, UnstableError
 from .neighbor import VerletList, remap_history
+from .neighbor.order import morton_order
 from .particles import Particles
 from .walls import CYLINDER, PLANE, Walls
 
@@ -255,6 +257,23 @@ class _ContactArrays:
     def remapped(self, index: NDArray[np.int64], n: int) -> _ContactArrays:
         return _ContactArrays(index, remap_history(self.index, self.history, index, n))
 
+    def renumbered(self, new_index: NDArray[np.int64]) -> _ContactArrays:
+        """The same contacts after the particles were renumbered (particle k is now ``new_index[k]``),
+        sorted again by (i, j). A pair whose i would exceed its j swaps the two, and the history's vectors on
+        i or of i relative to j change sign (:data:`graindem._kernels.law.ODD_COLUMNS`)."""
+        i = new_index[self.index[:, 0]]
+        j = self.index[:, 1]
+        j = np.where(j >= 0, new_index[np.maximum(j, 0)], j)
+        swap = (j >= 0) & (i > j)
+        history = self.history.copy()
+        odd = [k for k in ODD_COLUMNS if k < history.shape[1]]
+        history[np.ix_(swap, odd)] *= -1.0
+        index = np.stack([np.where(swap, j, i), np.where(swap, i, j)], axis=1)
+        rows = np.lexsort((np.where(index[:, 1] >= 0, index[:, 1], -1 - index[:, 1]), index[:, 0]))
+        renumbered = _ContactArrays(index[rows], history[rows])
+        renumbered.state[:] = self.state[rows]
+        return renumbered
+
 
 class Simulation:
     """A DEM simulation of spheres and planes.
@@ -291,6 +310,12 @@ class Simulation:
     shear_rate : Lees-Edwards simple shear [1/s]: the images one period up along y slide along x at
         shear_rate L_y, so that the steady flow is u_x = shear_rate y (needs periodic x and y); the
         boundary's work is booked in the ledger as ``wall_work``
+    reorder_every : renumber the particles along a Morton curve of the neighbour cells
+        (:func:`graindem.neighbor.order.morton_order`) at the first neighbour rebuild, and then at the first
+        rebuild at least this many steps after the last renumbering; 0 = never. For flows that mix, in which
+        the particles' order decays towards random and the contact loops slow down. The particles keep
+        their ``ids``; ``particles`` and the arrays of this class are in the current order, outputs in the
+        order of ids. Only the order of sums changes (the last bits of the forces).
     """
 
     def __init__(
@@ -314,6 +339,7 @@ class Simulation:
         periodic: Iterable | None = None,
         wall_displacement: dict | None = None,
         shear_rate: float = 0.0,
+        reorder_every: int = 0,
     ):
         self.particles = particles
         self.walls = walls if walls is not None else Walls.create()
@@ -403,6 +429,12 @@ class Simulation:
                 f"until its overlap is -delta_c): set skin to at least {2.0 * self._adhesion_range:.3g} m",
                 key="simulation.skin")
         self.neighbors = VerletList(skin, self.threads, self.box_lo, self.period)
+        if not (isinstance(reorder_every, (int, np.integer)) and reorder_every >= 0):
+            raise InputError(f"must be a whole number of steps >= 0 (0 = never), got {reorder_every!r}",
+                             key="simulation.reorder_every")
+        self.reorder_every = int(reorder_every)
+        self._cell = cutoff  # [m] the side of the cells the renumbering orders
+        self._reordered_at = -1  # step of the last renumbering (-1: none yet)
         # rows with the rolling columns only where some pair has rolling resistance
         width = NHIST_ROLLING if self._rolling else NHIST
         self.pairs = _ContactArrays(np.zeros((0, 2), np.int64), np.zeros((0, width)))
@@ -410,11 +442,11 @@ class Simulation:
         self._reach = 0.0
         if not (self._wall_displacement or self._turning.any()):
             self._closing = self._closing_speed()
+        self.time = 0.0
+        self.step_count = 0
         self._rebuild_neighbors()
         self._check_start(max_initial_overlap)
 
-        self.time = 0.0
-        self.step_count = 0
         self.timings = {"neighbors": 0.0, "forces": 0.0, "integration": 0.0}
         """Wall-clock seconds spent in each phase of the steps so far (neighbour rebuilds, contact and body
         forces, the rest: kicks, drifts, guards)."""
@@ -481,7 +513,7 @@ class Simulation:
             if ratio > max_initial_overlap:
                 a, b = int(pairs[worst, 0]), int(pairs[worst, 1])
                 raise InputError(
-                    f"particles {a} and {b} overlap by {depth:.4g} m at the start, {ratio:.3g} of the "
+                    f"particles {p.ids[a]} and {p.ids[b]} overlap by {depth:.4g} m at the start, {ratio:.3g} of the "
                     f"smaller radius (limit {max_initial_overlap:g}): the contact would start with a large "
                     "force. Move them apart, or raise simulation.max_initial_overlap if this is intended.",
                     key="particle")
@@ -491,7 +523,7 @@ class Simulation:
             if behind.size:
                 a, k = (int(x) for x in behind[0])
                 raise InputError(
-                    f"particle {a} at {p.position[a].tolist()} lies behind wall {k} (its centre is "
+                    f"particle {p.ids[a]} at {p.position[a].tolist()} lies behind wall {k} (its centre is "
                     f"{-distance[a, k]:.4g} m on the outer side of the plane through {wl.point[k].tolist()} with "
                     f"normal {wl.normal[k].tolist()}): normals point into the domain. Move the particle or flip "
                     "the wall's normal.", key="particle")
@@ -509,11 +541,30 @@ class Simulation:
             self._wrap_into_box()
         self.pairs.keep_acting()
         self.wall_contacts.keep_acting()
+        if self.reorder_every and (self._reordered_at < 0 or
+                                   self.step_count - self._reordered_at >= self.reorder_every):
+            self._reorder()
         self.neighbors.build(p.position, p.radius, wl, self.shear)
         n = max(len(p), len(wl), 1)
         self.pairs = self.pairs.remapped(self.neighbors.pairs, n)
         self.wall_contacts = self.wall_contacts.remapped(self.neighbors.wall_pairs, n)
         self._bounds[-1] = self.pairs.index.shape[0]  # one thread: one chunk of every pair
+
+    def _reorder(self) -> None:
+        """Renumber the particles along a Morton curve (``reorder_every``): every per-particle array, the
+        forces of this and the last step, and the contacts that act (renumbered, i < j kept)."""
+        p = self.particles
+        order = morton_order(p.position, self._cell)
+        new_index = np.empty_like(order)
+        new_index[order] = np.arange(len(order))
+        p.permute(order)
+        self.inv_mass = self.inv_mass[order]
+        self.inv_inertia = self.inv_inertia[order]
+        self._f_buf[:, 0] = self._f_buf[:, 0][:, order]
+        self._t_buf[:, 0] = self._t_buf[:, 0][:, order]
+        self.pairs = self.pairs.renumbered(new_index)
+        self.wall_contacts = self.wall_contacts.renumbered(new_index)
+        self._reordered_at = self.step_count
 
     def _wrap_into_box(self) -> None:
         """Centres back into [lo, lo + L) along the periodic axes (contacts and histories are unchanged:
@@ -713,7 +764,8 @@ class Simulation:
         i, j = (int(k) for k in c.index[p])
         r = self.particles.radius
         m_eff = 1.0 / (self.inv_mass[i] + self.inv_mass[j])
-        self._unphysical((i, j, crossed), f"particles {i} and {j}", float(c.history[p, OVERLAP]),
+        ids = self.particles.ids
+        self._unphysical((ids[i], ids[j], crossed), f"particles {ids[i]} and {ids[j]}", float(c.history[p, OVERLAP]),
                          float(min(r[i], r[j])), m_eff, float(r[i] * r[j] / (r[i] + r[j])),
                          (int(self.particles.material[i]), int(self.particles.material[j])),
                          float(c.history[p, VIMPACT]), crossed, "their centres have crossed")
@@ -723,7 +775,8 @@ class Simulation:
         i, j = (int(k) for k in c.index[q])
         r = float(self.particles.radius[i])
         materials = (int(self.particles.material[i]), int(self.walls.material[-1 - j]))
-        self._unphysical((i, j, crossed), f"particle {i} and wall {-1 - j}", float(c.history[q, OVERLAP]), r,
+        who = self.particles.ids[i]
+        self._unphysical((who, j, crossed), f"particle {who} and wall {-1 - j}", float(c.history[q, OVERLAP]), r,
                          float(self.particles.mass[i]), r, materials, float(c.history[q, VIMPACT]), crossed,
                          "its centre has passed through the wall")
 
@@ -786,7 +839,7 @@ class Simulation:
     def _stop_non_finite(self) -> None:
         p = self.particles
         bad = np.flatnonzero(~np.all(np.isfinite(p.position), axis=1) | ~np.all(np.isfinite(p.velocity), axis=1))
-        i = int(bad[0]) if bad.size else -1
+        i = int(p.ids[bad[0]]) if bad.size else -1
         cause = self._time_step_diagnosis()
         raise NonFiniteStateError(
             f"The state of particle {i} became non-finite during step {self.step_count + 1} "
@@ -829,7 +882,8 @@ class Simulation:
 
     # ---------------------------------------------------------------- views
     def contacts(self) -> dict[str, NDArray]:
-        """The contacts acting in the last step: ``i``, ``j`` (a wall is j = -1 - wall index), ``overlap``
+        """The contacts acting in the last step: ``i``, ``j`` (indices into the particle arrays as they are now,
+        :attr:`Particles.ids` names them; a wall is j = -1 - wall index), ``overlap``
         [m], ``fn_elastic`` = k_n h [N] and ``fn_damping`` = c_n hdot [N] (positive = repulsive, along the
         normal from j to i), ``normal`` (unit, from j to i) and ``force`` on i [N] as applied in this step.
 
@@ -850,7 +904,7 @@ class Simulation:
         }
 
     # ---------------------------------------------------------------- checkpoints
-    _PARTICLE_ARRAYS = ("position", "velocity", "omega", "radius", "mass", "inertia", "material", "flags")
+    _PARTICLE_ARRAYS = ("position", "velocity", "omega", "radius", "mass", "inertia", "material", "flags", "ids")
 
     def state(self) -> dict[str, NDArray]:
         """Every array the next step reads, for a checkpoint (:mod:`graindem.io.checkpoint`)."""
@@ -873,6 +927,7 @@ class Simulation:
             "dissipation": np.stack([self._dissipation_sum, self._dissipation_first, self._dissipation_last]),
             "elastic_energy": np.array(self._elastic_energy),
             "inserted_energy": np.array(self._inserted_energy),
+            "reordered_at": np.array(self._reordered_at),
         })
         out.update({f"inlet.{k}": np.array(v) for k, v in self.inlet_state.items()})
         return out
@@ -887,7 +942,10 @@ class Simulation:
         if held > len(self.particles):  # an inlet added them
             self._f_buf = np.zeros((2, self.threads, held, 3))
             self._t_buf = np.zeros((2, self.threads, held, 3))
-        self.particles = p = Particles(**{k: state[f"particles.{k}"].copy() for k in self._PARTICLE_ARRAYS})
+        # checkpoints written before particles had ids hold them in the order of ids
+        self.particles = p = Particles(**{k: state[f"particles.{k}"].copy() for k in self._PARTICLE_ARRAYS
+                                          if f"particles.{k}" in state})
+        self._reordered_at = int(state.get("reordered_at", -1))
         self.inv_mass = p.inverse_mass
         self.inv_inertia = p.inverse_inertia
         self.pairs = _ContactArrays(state["pairs.index"].copy(), state["pairs.history"].copy())

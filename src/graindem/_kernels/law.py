@@ -90,6 +90,9 @@ ROLL_SPRING = 17  # 3 columns: the EPSD rolling spring's torque on i [N m]
 ROLL_APPLIED = 20  # 3 columns: the rolling-resistance torque applied on i in the last step [N m]
 E_ROLLING = 23  # elastic energy in the EPSD rolling spring at the last step [J]
 NHIST_ROLLING = 24
+# columns that change sign when i and j swap (vectors on i, or of i relative to j); the others are symmetric
+ODD_COLUMNS = (XI, XI + 1, XI + 2, NORMAL, NORMAL + 1, NORMAL + 2, FT, FT + 1, FT + 2,
+               ROLL_SPRING, ROLL_SPRING + 1, ROLL_SPRING + 2, ROLL_APPLIED, ROLL_APPLIED + 1, ROLL_APPLIED + 2)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
