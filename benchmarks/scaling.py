@@ -33,8 +33,11 @@ def main() -> None:
     records = []
     for threads in (1, 2):
         for n in args.sizes:
+            # the throughput from an untraced run, the memory from a traced one (the tracer slows the loop)
             code = ("import json, sys; from graindem.experiments.bench import run_graindem; "
-                    f"print(json.dumps(run_graindem({n}, {args.steps}, {threads})))")
+                    f"timed = run_graindem({n}, {args.steps}, {threads}); "
+                    f"traced = run_graindem({n}, {args.steps}, {threads}, trace_memory=True); "
+                    "print(json.dumps({**timed, 'peak_memory_bytes': traced['peak_memory_bytes']}))")
             line = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
             record = json.loads(line.stdout.strip().splitlines()[-1])
             records.append(record)

@@ -5,7 +5,8 @@ built, the kernels are loaded (compiled once, then from the cache) and the initi
 and stops after the last step. The peer runs the same case from files graindem writes, with graindem's
 own LAMMPS deck (``decks/settle.lammps``: gran/hooke/history, wall/gran, nve/sphere), and its throughput
 comes from LAMMPS' own "Loop time". The two codes alternate over the repeats, so that a noisy machine
-affects both alike; ratios are graindem / peer per repeat.
+affects both alike; ratios are graindem / peer per repeat. Peak memory comes from one more graindem run
+under tracemalloc, which is not timed: the tracer hooks every allocation and would slow the loop.
 """
 
 from __future__ import annotations
@@ -39,29 +40,35 @@ def process_age() -> float:
         return math.nan
 
 
-def run_graindem(n: int, steps: int, threads: int) -> dict:
-    """One run of graindem on the settle case of size n."""
+def run_graindem(n: int, steps: int, threads: int, trace_memory: bool = False) -> dict:
+    """One run of graindem on the settle case of size n; with ``trace_memory`` the peak of the arrays
+    (``peak_memory_bytes``, traced by tracemalloc from before the case is built). The tracer hooks every
+    allocation and slows the loop (by 9-10 % at N = 8,000), so a traced run's throughput is not the one
+    compared."""
     # load the kernels first (from the cache, or compiled) on the smallest case, so that the traced peak is
     # that of the arrays, not of unpickling machine code
     settle.generate(min(settle.LAYOUTS)).simulation(threads=threads).run(2)
-    tracemalloc.start()
+    if trace_memory:
+        tracemalloc.start()
     case = settle.generate(n)
     sim = case.simulation(threads=threads)
     loop_start_after_launch = process_age()
     start = time.perf_counter()
     sim.run(steps)
     loop = time.perf_counter() - start
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
+    memory = {}
+    if trace_memory:
+        memory["peak_memory_bytes"] = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
     coordination, wall_contacts = settle.coordination(sim)
     shares = {k: v / loop for k, v in sim.timings.items()}
     return {
+        **memory,
         "particles": n,
         "steps": steps,
         "threads": threads,
         "loop_seconds": loop,
         "particle_steps_per_s": n * steps / loop,
-        "peak_memory_bytes": peak,
         "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
         "time_share": shares,
         "final_kinetic_energy": sim.particles.kinetic_energy(),
@@ -130,7 +137,11 @@ def bench(case_name: str, steps: int, threads: int, peer: str | None, repeats: i
             ours.append(run_graindem(n, steps, threads))
             if lmp:
                 theirs.append(run_lammps(settle.generate(n), steps, threads, workdir, lmp))
+    # the memory from one more run, traced (untimed: the tracer slows the loop)
+    traced = run_graindem(n, steps, threads, trace_memory=True)
     record = dict(sorted(ours, key=lambda r: r["particle_steps_per_s"])[len(ours) // 2])
+    record["peak_memory_bytes"] = traced["peak_memory_bytes"]
+    record["peak_rss_bytes"] = max(r["peak_rss_bytes"] for r in [*ours, traced])
     # the start-up that counts is the first run's: later repeats start after the earlier ones
     record["loop_start_after_launch_s"] = ours[0]["loop_start_after_launch_s"]
     record["repeats"] = repeats
