@@ -67,7 +67,7 @@ def _neighbour_cells(c, n, periodic):
 def _scan_column(i, row, z0, z_count, z_wraps, nz, x, radius, skin, period, shear, start, order, pairs, base, share,
                  count, periodic):
     """Add to the share at ``base`` the partners j > i of particle i in the cells z0 ... of the column that
-    starts at cell ``row``; returns the new count (it may exceed the share: the caller retries)."""
+    starts at cell ``row``; returns the new count (it may exceed share - 1: the caller retries)."""
     # without a wrap along z the adjacent cells are consecutive, and so are their particles
     for run in range(z_count if z_wraps else 1):
         if z_wraps:
@@ -76,19 +76,20 @@ def _scan_column(i, row, z0, z_count, z_wraps, nz, x, radius, skin, period, shea
         else:
             s_first = start[row + z0]
             s_last = start[row + z0 + z_count]
+        # without a branch: whether a neighbour is a partner is as good as random from one to the next, so
+        # the next slot is written either way and kept only for a partner. The last slot of a share is left
+        # for those writes: a share holds share - 1 pairs (beyond, the search is repeated with a larger
+        # buffer). Measured on the 32,000-particle bed: 9.5 against 10.8 ms a search.
         for s in range(s_first, s_last):
             j = order[s]
-            if j <= i:
-                continue
             d = sub((x[i, 0], x[i, 1], x[i, 2]), (x[j, 0], x[j, 1], x[j, 2]))
             if periodic:
                 d = sheared_image(d, period, shear)
             cut = radius[i] + radius[j] + skin
-            if dot(d, d) < cut * cut:
-                if count < share:
-                    pairs[base + count, 0] = i
-                    pairs[base + count, 1] = j
-                count += 1
+            slot = base + min(count, share - 1)
+            pairs[slot, 0] = i
+            pairs[slot, 1] = j
+            count += (j > i) & (dot(d, d) < cut * cut)
     return count
 
 
@@ -145,7 +146,7 @@ def find_pairs(x, radius, skin, lo, cell_size, n_cells, period, shear, pairs, n_
                                              radius, skin, period, shear, start, order, pairs, base, share, count,
                                              periodic)
             # insertion sort of this particle's partners by j (few per particle)
-            if count <= share:
+            if count < share:
                 for a in range(first + 1, count):
                     jj = pairs[base + a, 1]
                     b = a - 1
@@ -154,7 +155,7 @@ def find_pairs(x, radius, skin, lo, cell_size, n_cells, period, shear, pairs, n_
                         b -= 1
                     pairs[base + b + 1, 1] = jj
         counts[chunk] = count
-    needed = n_chunks * counts.max()
+    needed = n_chunks * (counts.max() + 1)  # with the spare slot of each share
     if needed > pairs.shape[0]:
         return counts.sum(), needed
     total = counts[0]
