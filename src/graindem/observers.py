@@ -12,7 +12,7 @@ import numpy as np
 from .io import CsvSeries, Hdf5Series, PvdCollection, write_checkpoint, write_vtu
 
 __all__ = ["Observer", "ParticleCsv", "ContactCsv", "EnergyCsv", "ThermoCsv", "VtkWriter", "Hdf5Writer",
-           "CheckpointWriter", "Recorder", "contact_statistics"]
+           "CheckpointWriter", "Recorder", "contact_statistics", "contacts_by_id", "in_id_order"]
 
 
 def in_id_order(sim, *arrays):
