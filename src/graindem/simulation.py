@@ -60,6 +60,7 @@ from .contact.table import ALPHA, E_STAR, GAMMA_T, HERTZ_MINDLIN, LAW, MU_ROLL, 
 from .errors import InputError, NonFiniteStateError, UnphysicalContactError, UnstableError
 from .neighbor import VerletList, remap_history
 from .neighbor.order import morton_order
+from .neighbor.verlet import pair_keys
 from .particles import Particles
 from .walls import CYLINDER, PLANE, Walls
 
@@ -257,10 +258,11 @@ class _ContactArrays:
     def remapped(self, index: NDArray[np.int64], n: int) -> _ContactArrays:
         return _ContactArrays(index, remap_history(self.index, self.history, index, n))
 
-    def renumbered(self, new_index: NDArray[np.int64]) -> _ContactArrays:
+    def renumbered(self, new_index: NDArray[np.int64], n: int) -> _ContactArrays:
         """The same contacts after the particles were renumbered (particle k is now ``new_index[k]``),
-        sorted again by (i, j). A pair whose i would exceed its j swaps the two, and the history's vectors on
-        i or of i relative to j change sign (:data:`graindem._kernels.law.ODD_COLUMNS`)."""
+        sorted again by their key (:func:`graindem.neighbor.verlet.pair_keys`, ``n`` above every particle and
+        wall index). A pair whose i would exceed its j swaps the two, and the history's vectors on i or of i
+        relative to j change sign (:data:`graindem._kernels.law.ODD_COLUMNS`)."""
         i = new_index[self.index[:, 0]]
         j = self.index[:, 1]
         j = np.where(j >= 0, new_index[np.maximum(j, 0)], j)
@@ -269,7 +271,7 @@ class _ContactArrays:
         odd = [k for k in ODD_COLUMNS if k < history.shape[1]]
         history[np.ix_(swap, odd)] *= -1.0
         index = np.stack([np.where(swap, j, i), np.where(swap, i, j)], axis=1)
-        rows = np.lexsort((np.where(index[:, 1] >= 0, index[:, 1], -1 - index[:, 1]), index[:, 0]))
+        rows = np.argsort(pair_keys(index, n), kind="stable")
         renumbered = _ContactArrays(index[rows], history[rows])
         renumbered.state[:] = self.state[rows]
         return renumbered
@@ -558,12 +560,13 @@ class Simulation:
         new_index = np.empty_like(order)
         new_index[order] = np.arange(len(order))
         p.permute(order)
-        self.inv_mass = self.inv_mass[order]
-        self.inv_inertia = self.inv_inertia[order]
+        self.inv_mass = p.inverse_mass
+        self.inv_inertia = p.inverse_inertia
         self._f_buf[:, 0] = self._f_buf[:, 0][:, order]
         self._t_buf[:, 0] = self._t_buf[:, 0][:, order]
-        self.pairs = self.pairs.renumbered(new_index)
-        self.wall_contacts = self.wall_contacts.renumbered(new_index)
+        n = max(len(p), len(self.walls), 1)
+        self.pairs = self.pairs.renumbered(new_index, n)
+        self.wall_contacts = self.wall_contacts.renumbered(new_index, n)
         self._reordered_at = self.step_count
 
     def _wrap_into_box(self) -> None:

@@ -427,7 +427,10 @@ def worst_overlap(pairs, x, radius, period, shear):
 
 
 ACTING_COST = 4
-"""Work of an acting pair relative to a candidate that does not touch (measured: about 4)."""
+"""Work of an acting pair relative to a candidate that does not touch, for the split into chunks. Measured
+before the pair loop's scan: about 4. Since the scan a candidate costs about 2 ns and an acting pair about
+75 ns, but the split barely moves: on the dense 8000-particle bed the two halves took 0.69 / 0.69 ms with 4
+and 0.61 / 0.65 ms with 30, so the estimate stays."""
 
 
 @njit(cache=True, error_model="numpy")
