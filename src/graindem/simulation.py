@@ -41,6 +41,7 @@ from ._kernels.contacts import (
     worst_contact,
     worst_overlap,
 )
+from ._kernels.history import active_rows, carry_rows
 from ._kernels.integrate import drift, kick, total_forces
 from ._kernels.law import (
     ACTIVE,
@@ -58,7 +59,7 @@ from ._kernels.law import (
 from .contact import ContactLaw, HertzMindlinContact
 from .contact.table import ALPHA, E_STAR, GAMMA_T, HERTZ_MINDLIN, LAW, MU_ROLL, WORK_OF_ADHESION
 from .errors import InputError, NonFiniteStateError, UnphysicalContactError, UnstableError
-from .neighbor import VerletList, remap_history
+from .neighbor import VerletList
 from .neighbor.order import morton_order
 from .neighbor.verlet import pair_keys
 from .particles import Particles
@@ -241,22 +242,24 @@ class _ContactArrays:
     each did in the last step) and state; remapped by contact key when the neighbour list is rebuilt.
     ``live`` is the pair loop's work space (:func:`graindem._kernels.contacts.pair_forces`)."""
 
-    def __init__(self, index: NDArray[np.int64], history: NDArray[np.float64]):
+    def __init__(self, index: NDArray[np.int64], history: NDArray[np.float64],
+                 state: NDArray[np.int8] | None = None):
         self.index = index
         self.history = history
         # acting in the last step <=> history active; the kernels keep both in step
-        self.state = np.where(self.history[:, ACTIVE] > 0.5, ACTING, IDLE).astype(np.int8)
+        self.state = np.where(history[:, ACTIVE] > 0.5, ACTING, IDLE).astype(np.int8) if state is None else state
         self.live = np.empty(len(index), np.uint32)
 
     def keep_acting(self) -> None:
         """Drop the rows of the contacts that do not act (a rebuild carries only the others over), so that
         the old and the new history do not both exist in full (the peak memory of a rebuild)."""
-        acting = self.state != IDLE
-        self.index, self.history, self.state = self.index[acting], self.history[acting], self.state[acting]
-        self.live = np.empty(len(self.index), np.uint32)
+        index, history = active_rows(self.index, self.history)
+        self.__init__(index, history, np.full(len(index), ACTING, np.int8))
 
     def remapped(self, index: NDArray[np.int64], n: int) -> _ContactArrays:
-        return _ContactArrays(index, remap_history(self.index, self.history, index, n))
+        """The contacts ``index`` (sorted by key, ``n`` above every particle and wall index), with the
+        histories of those that act carried over."""
+        return _ContactArrays(index, *carry_rows(self.index, self.history, index, n))
 
     def renumbered(self, new_index: NDArray[np.int64], n: int) -> _ContactArrays:
         """The same contacts after the particles were renumbered (particle k is now ``new_index[k]``),
@@ -374,11 +377,13 @@ class Simulation:
         self.inv_mass = particles.inverse_mass
         self.inv_inertia = particles.inverse_inertia
         self.threads = _resolve_threads(threads)
-        # force and torque buffers: [current/previous, chunk, particle, component]; the current total is in
-        # chunk 0 after the reduction, the previous one is kept for the contact law
-        self._f_buf = np.zeros((2, self.threads, n, 3))
-        self._t_buf = np.zeros((2, self.threads, n, 3))
-        self._current = 0
+        # force and torque buffers [slot, particle, component]: one per chunk of the contact loops and one
+        # more. After the reduction the total is in slot _slot; the slot before it holds the previous total,
+        # which the contact law reads, while the next step's chunks write the others
+        # (:func:`graindem._kernels.contacts.chunk_buffer`)
+        self._f_pool = np.zeros((self.threads + 1, n, 3))
+        self._t_pool = np.zeros((self.threads + 1, n, 3))
+        self._slot = 0
         self._guard = np.zeros((self.threads, 3))
         self._wall_guard = np.zeros((self.threads, 3))
         self._energy = np.zeros((self.threads, NENERGY))
@@ -562,8 +567,8 @@ class Simulation:
         p.permute(order)
         self.inv_mass = p.inverse_mass
         self.inv_inertia = p.inverse_inertia
-        self._f_buf[:, 0] = self._f_buf[:, 0][:, order]
-        self._t_buf[:, 0] = self._t_buf[:, 0][:, order]
+        self._f_pool[:] = self._f_pool[:, order]
+        self._t_pool[:] = self._t_pool[:, order]
         n = max(len(p), len(self.walls), 1)
         self.pairs = self.pairs.renumbered(new_index, n)
         self.wall_contacts = self.wall_contacts.renumbered(new_index, n)
@@ -595,40 +600,44 @@ class Simulation:
     @property
     def force(self) -> NDArray[np.float64]:
         """(n, 3) total force on each particle in the last step [N]."""
-        return self._f_buf[self._current, 0]
+        return self._f_pool[self._slot]
 
     @property
     def torque(self) -> NDArray[np.float64]:
         """(n, 3) total torque on each particle about its centre in the last step [N m]."""
-        return self._t_buf[self._current, 0]
+        return self._t_pool[self._slot]
+
+    def _previous_slot(self) -> int:
+        """The slot of the force and torque pools that holds the previous step's totals."""
+        return (self._slot - 1) % self._f_pool.shape[0]
 
     def _compute_forces(self, correct_timing: bool) -> None:
         """Total force and torque at the current positions; the previous ones are kept (swapped buffers)
         because the contact law reads them."""
         p, wl = self.particles, self.walls
-        previous = self._current
-        self._current = 1 - previous
-        f_buf, t_buf = self._f_buf[self._current], self._t_buf[self._current]
-        f_prev, t_prev = self._f_buf[previous, 0], self._t_buf[previous, 0]
+        f_prev, t_prev = self.force, self.torque
+        self._slot = first = (self._slot + 1) % self._f_pool.shape[0]
+        f_pool, t_pool = self._f_pool, self._t_pool
         c = self.pairs
         if self.threads > 1:
             balanced_bounds(c.state, self._bounds)
         pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
                     self.inv_inertia, p.material, self.table, c.history, c.state, correct_timing, self.dt,
-                    self._reach, self._adhesion_range, self._spin, self._bounds, f_buf, t_buf, self._guard,
+                    self._reach, self._adhesion_range, self._spin, self._bounds, f_pool, t_pool, first, self._guard,
                     self._energy, self.period, self.shear, c.live)
         c = self.wall_contacts
         wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
                     self.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge, wl.velocity,
                     wl.omega, wl.centre, wl.material, self.table, c.history, c.state, correct_timing, self.dt,
-                    self._reach, self._adhesion_range, self._spin, f_buf, t_buf, self._wall_guard, self._wall_energy)
-        total_forces(f_buf, t_buf, p.mass, self.inv_mass, self.gravity)
+                    self._reach, self._adhesion_range, self._spin, f_pool, t_pool, first, self._wall_guard,
+                    self._wall_energy)
+        total_forces(f_pool, t_pool, first, p.mass, self.inv_mass, self.gravity)
         self._last_guard = (worst_contact(self._guard), worst_contact(self._wall_guard))
         energy = (self._energy + self._wall_energy).sum(axis=0)
         if self._rolling:
             # the force loops booked what EPSD springs gave up; here the work of every rolling torque
             for c in (self.pairs, self.wall_contacts):
-                dissipated, driven = rolling_work(c.index, p.omega, t_buf[0], self.inv_inertia, p.material,
+                dissipated, driven = rolling_work(c.index, p.omega, self.torque, self.inv_inertia, p.material,
                                                   wl.material, wl.omega, self.table, c.history, c.state, self.dt,
                                                   self.threads)
                 energy[DISSIPATED_ROLLING] += dissipated
@@ -868,12 +877,12 @@ class Simulation:
         self.inv_inertia = p.inverse_inertia
         n = len(p)
         weight = np.where(p.fixed, 0.0, p.mass)[:, None] * self.gravity
-        for name in ("_f_buf", "_t_buf"):
+        for name in ("_f_pool", "_t_pool"):
             old = getattr(self, name)
-            grown = np.zeros((2, self.threads, n, 3))
-            grown[:, 0, :n_old] = old[:, 0]
-            if name == "_f_buf":
-                grown[:, 0, n_old:] = weight[n_old:]
+            grown = np.zeros((old.shape[0], n, 3))
+            grown[:, :n_old] = old
+            if name == "_f_pool":
+                grown[:, n_old:] = weight[n_old:]
             setattr(self, name, grown)
         added = slice(n_old, n)
         free = ~p.fixed[added]
@@ -919,7 +928,8 @@ class Simulation:
             out[f"{name}.state"] = c.state
         out.update({
             "force": self.force, "torque": self.torque,
-            "force_previous": self._f_buf[1 - self._current, 0], "torque_previous": self._t_buf[1 - self._current, 0],
+            "force_previous": self._f_pool[self._previous_slot()],
+            "torque_previous": self._t_pool[self._previous_slot()],
             "reference_position": self.neighbors.reference_position,
             "walls.point": self.walls.point, "walls.normal": self.walls.normal, "walls.centre": self.walls.centre,
             "walls.velocity": self.walls.velocity, "wall_travel": np.array(self._wall_travel),
@@ -943,8 +953,8 @@ class Simulation:
             raise InputError(f"the checkpoint holds {held} particles, the scenario {len(self.particles)}",
                              key="--restart")
         if held > len(self.particles):  # an inlet added them
-            self._f_buf = np.zeros((2, self.threads, held, 3))
-            self._t_buf = np.zeros((2, self.threads, held, 3))
+            self._f_pool = np.zeros((self.threads + 1, held, 3))
+            self._t_pool = np.zeros((self.threads + 1, held, 3))
         # checkpoints written before particles had ids hold them in the order of ids
         self.particles = p = Particles(**{k: state[f"particles.{k}"].copy() for k in self._PARTICLE_ARRAYS
                                           if f"particles.{k}" in state})
@@ -968,11 +978,11 @@ class Simulation:
         self._shear_travel = float(state.get("shear_travel", 0.0))
         self._shear_energy = float(state.get("shear_energy", 0.0))
         self._bounds[-1] = self.pairs.index.shape[0]
-        self._current = 0
-        self._f_buf[0, 0] = state["force"]
-        self._t_buf[0, 0] = state["torque"]
-        self._f_buf[1, 0] = state["force_previous"]
-        self._t_buf[1, 0] = state["torque_previous"]
+        self._slot = 0
+        self._f_pool[0] = state["force"]
+        self._t_pool[0] = state["torque"]
+        self._f_pool[self._previous_slot()] = state["force_previous"]
+        self._t_pool[self._previous_slot()] = state["torque_previous"]
         self.time, steps, dt = (float(x) for x in state["clock"])
         self.step_count = int(steps)
         if dt != self.dt:

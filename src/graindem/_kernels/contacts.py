@@ -155,6 +155,14 @@ def _store_chunk(guard, energy, c, worst, worst_row, crossed_row, e_normal, e_ta
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def chunk_buffer(pool, first, c):
+    """The (n, 3) buffer of chunk c in a pool of C + 1 per-particle buffers whose chunks start at slot
+    ``first``: C chunks write their sums while the one slot left out, ``first - 1``, keeps the previous
+    step's total (one buffer fewer than a full set per step)."""
+    return pool[(first + c) % pool.shape[0]]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _add(buf, t_buf, i, f, lever, nxf, sign):
     for k in range(3):
         buf[i, k] += sign * f[k]
@@ -175,7 +183,7 @@ CONTACT_MATH = {"contract", "arcp", "nsz"}
 @njit(cache=True, error_model="numpy", parallel=True, fastmath=CONTACT_MATH)
 def pair_forces(
     pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, table, hist, state, correct_timing,
-    dt, reach, adhesion_range, spin, bounds, f_buf, t_buf, guard, energy, period, shear, live,
+    dt, reach, adhesion_range, spin, bounds, f_pool, t_pool, first, guard, energy, period, shear, live,
 ):
     """Contact forces of the candidate pairs, added to the per-chunk buffers.
 
@@ -184,8 +192,10 @@ def pair_forces(
     table (n_mat, n_mat, NPARAM); hist (P, NHIST) and state (P,) in/out; reach [m]: pairs farther apart
     cannot touch within half a step (an upper bound of |hdot| dt/2); adhesion_range [m]: the largest
     tension overlap -delta_c at which a formed (JKR) contact still holds, 0 without; spin: predict spins too (a
-    tangential dashpot exists). Chunk c takes pairs bounds[c] to bounds[c + 1] (:func:`balanced_bounds`)
-    and writes buffers f_buf[c], t_buf[c] (C, n, 3), which it first clears. guard (C, 3) receives
+    tangential dashpot exists). Chunk c of C takes pairs bounds[c] to bounds[c + 1] (:func:`balanced_bounds`)
+    and writes the force and torque buffers of slot (first + c) % (C + 1) of f_pool, t_pool (C + 1, n, 3),
+    which it first clears (:func:`chunk_buffer`; the slot left out holds the previous step's total, which the
+    law reads as f_prev, t_prev). guard (C, 3) receives
     per chunk the largest h / min(R_i, R_j), the pair holding it and the first pair marked CROSSED (-1);
     energy (C, NENERGY) the chunk's energy sums; period (3,): box lengths of periodic axes [m] (0 elsewhere),
     along which the separation is the one to the nearest image; shear (2,): Lees-Edwards offset [m] and
@@ -194,13 +204,13 @@ def pair_forces(
     work of a fixed particle (zero inverse mass) that moves or turns, f . v_c dt with v_c its contact point's
     velocity. live (P,) uint32 is work space: the pairs each chunk hands to the law.
     """
-    n_chunks = f_buf.shape[0]
+    n_chunks = f_pool.shape[0] - 1
     tau = 0.5 * dt
     cut = (reach if correct_timing else 0.0) + adhesion_range
     periodic = period[0] > 0.0 or period[1] > 0.0 or period[2] > 0.0
     for c in prange(n_chunks):
-        buf = f_buf[c]
-        tbuf = t_buf[c]
+        buf = chunk_buffer(f_pool, first, c)
+        tbuf = chunk_buffer(t_pool, first, c)
         buf[:] = 0.0
         tbuf[:] = 0.0
         worst = 0.0
@@ -310,10 +320,11 @@ def pair_forces(
 def wall_forces(
     wall_pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, wall_point, wall_normal,
     wall_shape, wall_size, wall_edge, wall_velocity, wall_omega, wall_centre, wall_material, table, hist, state,
-    correct_timing, dt, reach, adhesion_range, spin, f_buf, t_buf, guard, energy,
+    correct_timing, dt, reach, adhesion_range, spin, f_pool, t_pool, first, guard, energy,
 ):
     """Particle-wall contacts for the candidates of the wall list, added to the buffers that
-    :func:`pair_forces` has written (chunk c takes the c-th of C equal parts of the list).
+    :func:`pair_forces` has written (chunk c takes the c-th of C equal parts of the list, and the buffers of
+    :func:`pair_forces`' chunk c).
 
     wall_pairs (Q, 2) int64 holds (particle i, -1 - wall k); the walls' geometry is that of
     :func:`graindem._kernels.surfaces.wall_gap`. The wall is a body of infinite radius and mass: m_eff = m_i,
@@ -322,12 +333,12 @@ def wall_forces(
     is behind the wall is marked CROSSED. reach and adhesion_range are those of :func:`pair_forces`;
     guard (C, 3) and energy (C, NENERGY) receive per chunk what they do there, for these contacts.
     """
-    n_chunks = f_buf.shape[0]
+    n_chunks = f_pool.shape[0] - 1
     n_rows = wall_pairs.shape[0]
     tau = 0.5 * dt
     for c in prange(n_chunks):
-        buf = f_buf[c]
-        tbuf = t_buf[c]
+        buf = chunk_buffer(f_pool, first, c)
+        tbuf = chunk_buffer(t_pool, first, c)
         worst = 0.0
         worst_q = -1
         crossed_q = -1

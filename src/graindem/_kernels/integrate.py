@@ -61,17 +61,19 @@ def drift(x, v, dt, x_ref):
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def total_forces(f_buf, t_buf, mass, inv_mass, gravity):
-    """Sum the per-chunk contact force and torque buffers (C, n, 3) into chunk 0, in chunk order (the
+def total_forces(f_pool, t_pool, first, mass, inv_mass, gravity):
+    """Sum the per-chunk contact force and torque buffers (the C chunks of pools (C + 1, n, 3) that start
+    at slot ``first``: :func:`graindem._kernels.contacts.chunk_buffer`) into chunk 0, in chunk order (the
     same result on every run), and add the weight m g of every free particle [N]."""
-    n = f_buf.shape[1]
+    n = f_pool.shape[1]
+    slots = f_pool.shape[0]
     for i in prange(n):
         s = mass[i] if inv_mass[i] > 0.0 else 0.0
         for k in range(3):
-            f = f_buf[0, i, k]
-            t = t_buf[0, i, k]
-            for c in range(1, f_buf.shape[0]):
-                f += f_buf[c, i, k]
-                t += t_buf[c, i, k]
-            f_buf[0, i, k] = f + s * gravity[k]
-            t_buf[0, i, k] = t
+            f = f_pool[first, i, k]
+            t = t_pool[first, i, k]
+            for c in range(1, slots - 1):
+                f += f_pool[(first + c) % slots, i, k]
+                t += t_pool[(first + c) % slots, i, k]
+            f_pool[first, i, k] = f + s * gravity[k]
+            t_pool[first, i, k] = t

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .._kernels.history import remap_rows
+from .._kernels.history import carry_rows, contact_keys
 from .._kernels.surfaces import wall_candidates as _wall_candidates
 from ..walls import Walls
 from .cell_list import cell_list_pairs
@@ -16,8 +16,7 @@ from .cell_list import cell_list_pairs
 def pair_keys(pairs: NDArray[np.int64], n: int) -> NDArray[np.int64]:
     """A unique, order-preserving int64 key per contact: i n + j for pairs, i n + (-1 - j) for walls
     (``n`` must exceed every j). Contacts sorted by (i, j) give sorted keys."""
-    j = pairs[:, 1]
-    return pairs[:, 0] * np.int64(n) + np.where(j >= 0, j, -1 - j)
+    return contact_keys(pairs, n)
 
 
 def remap_history(
@@ -25,10 +24,7 @@ def remap_history(
 ) -> NDArray[np.float64]:
     """History rows for ``new_pairs``: carried over by key where the contact was listed and active before,
     zero for the others (a new candidate cannot be touching: it was farther apart than the skin)."""
-    new_history = np.zeros((new_pairs.shape[0], old_history.shape[1]))
-    if old_pairs.shape[0] and new_pairs.shape[0]:
-        remap_rows(pair_keys(old_pairs, n), old_history, pair_keys(new_pairs, n), new_history)
-    return new_history
+    return carry_rows(old_pairs, old_history, new_pairs, n)[0]
 
 
 def wall_candidates(x: NDArray[np.float64], radius: NDArray[np.float64], walls: Walls,
