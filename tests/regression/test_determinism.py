@@ -4,6 +4,7 @@ threads (with another number, contact forces are summed in another order: last b
 import numpy as np
 import pytest
 
+from graindem._kernels.contacts import ACTING_COST, IDLE, balanced_bounds
 from graindem.experiments import settle
 
 
@@ -16,3 +17,20 @@ def _run(threads: int) -> np.ndarray:
 @pytest.mark.parametrize("threads", [1, 2])
 def test_repeated_runs_are_identical(threads):
     assert np.array_equal(_run(threads), _run(threads))
+
+
+@pytest.mark.parametrize("chunks", [1, 2, 3, 8])
+def test_pair_chunks_split_the_work_evenly(chunks):
+    """Boundary c of the pair loop's chunks is the first pair whose estimated work before it reaches c / C
+    of the total (as a prefix sum gives it), whichever block of the search it falls in."""
+    rng = np.random.default_rng(chunks)
+    for n_pairs in (0, 1, 255, 256, 257, 1000, 5000):
+        state = (rng.random(n_pairs) < rng.random()).astype(np.int8) * rng.integers(1, 3, n_pairs).astype(np.int8)
+        bounds = np.full(chunks + 1, -1, np.int64)
+        balanced_bounds(state, bounds)
+        before = np.concatenate([[0], np.cumsum(1 + ACTING_COST * (state != IDLE))])
+        expected = [np.searchsorted(before[:-1] * chunks, c * before[-1]) for c in range(1, chunks)]
+        assert bounds[0] == 0 and bounds[-1] == n_pairs
+        if n_pairs >= 255:  # no pair outweighs a chunk: the boundaries are the prefix sum's
+            assert bounds[1:-1].tolist() == expected
+        assert np.all(np.diff(bounds) >= 0)

@@ -444,22 +444,46 @@ before the pair loop's scan: about 4. Since the scan a candidate costs about 2 n
 and 0.61 / 0.65 ms with 30, so the estimate stays."""
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _work(state, p):
+    """Estimated work of pair p in the pair loop, from its state in the last step (:data:`ACTING_COST`)."""
+    return 1 + ACTING_COST * (state[p] != IDLE)
+
+
+BOUNDS_BLOCK = 256
+"""Pairs summed at a time while looking for the next chunk boundary."""
+
+
 @njit(cache=True, error_model="numpy")
 def balanced_bounds(state, bounds):
     """Split the pairs into len(bounds) - 1 contiguous chunks of equal estimated work (from the state of
-    the last step), writing the chunk boundaries into ``bounds``."""
+    the last step), writing the chunk boundaries into ``bounds``: boundary c is the first pair p whose work
+    before it reaches c / C of the total. The sums go by blocks, each without a branch, and only the block
+    that holds a boundary is walked pair by pair (a walk over every pair took 23 us a step at 8000
+    particles, a fifth of the two-thread step's serial part)."""
+    n_pairs = state.shape[0]
     n_chunks = bounds.shape[0] - 1
     total = 0
-    for p in range(state.shape[0]):
-        total += 1 + ACTING_COST * (state[p] != IDLE)
+    for p in range(n_pairs):
+        total += _work(state, p)
     bounds[0] = 0
     c = 1
     work = 0
-    for p in range(state.shape[0]):
-        if c < n_chunks and work * n_chunks >= c * total:
-            bounds[c] = p
-            c += 1
-        work += 1 + ACTING_COST * (state[p] != IDLE)
+    start = 0
+    while c < n_chunks and start < n_pairs:
+        end = min(start + BOUNDS_BLOCK, n_pairs)
+        block = 0
+        for p in range(start, end):
+            block += _work(state, p)
+        if (work + block) * n_chunks < c * total:
+            work += block
+        else:
+            for p in range(start, end):
+                if c < n_chunks and work * n_chunks >= c * total:
+                    bounds[c] = p
+                    c += 1
+                work += _work(state, p)
+        start = end
     while c <= n_chunks:
-        bounds[c] = state.shape[0]
+        bounds[c] = n_pairs
         c += 1
