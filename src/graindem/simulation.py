@@ -657,18 +657,20 @@ class Simulation:
         t0 = clock()
         if self.integrator == "velocity_verlet":
             fastest = kick(p.velocity, p.omega, self.force, self.torque, self.inv_mass, self.inv_inertia, 0.5 * dt,
-                           planar)
+                           planar, self.threads)
             # no contact whose gap exceeds this can close within half a step
             self._reach = dt * fastest
             t1 = self._drift(dt)
             self._compute_forces(self.correct_contact_timing)
             t2 = clock()
-            kick(p.velocity, p.omega, self.force, self.torque, self.inv_mass, self.inv_inertia, 0.5 * dt, planar)
+            kick(p.velocity, p.omega, self.force, self.torque, self.inv_mass, self.inv_inertia, 0.5 * dt, planar,
+                 self.threads)
         else:
             t1 = t0
             if self.integrator == "euler":
                 t1 = self._drift(dt)
-            kick(p.velocity, p.omega, self.force, self.torque, self.inv_mass, self.inv_inertia, dt, planar)
+            kick(p.velocity, p.omega, self.force, self.torque, self.inv_mass, self.inv_inertia, dt, planar,
+                 self.threads)
             if self.integrator == "symplectic_euler":
                 t1 = self._drift(dt)
             self._compute_forces(False)
@@ -688,7 +690,7 @@ class Simulation:
     def _drift(self, dt: float) -> float:
         """Drift, check finiteness, rebuild the neighbour list if due; returns the clock after."""
         p = self.particles
-        moved2, finite = drift(p.position, p.velocity, dt, self.neighbors.reference_position)
+        moved2, finite = drift(p.position, p.velocity, dt, self.neighbors.reference_position, self.threads)
         if not finite:
             self._stop_non_finite()
         if self._walls_move:

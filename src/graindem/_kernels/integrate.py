@@ -5,26 +5,24 @@ velocities, so that in 2D the z coordinate and the in-plane spin components stay
 Fixed particles have zero inverse mass and inertia: kicks leave them alone and drifts move them with
 their given velocity.
 
-Kicks and drifts are serial: split into chunks for threads (``parallel=True``) they ran slower here, also
-on two threads (measured: a kick over 8000 particles 32 us serial, 36 us in two chunks on two threads);
-they stream memory and take under a tenth of a step.
+On several threads, kicks and drifts run in one contiguous range of particles per thread, the ranges
+that the force sum (also by particle) gives each thread, so that each core mostly reads what it has just
+written: on the 8000-particle settle bed on two threads the two kicks and the drift took 0.083 against
+0.11 ms a step. On one thread they run without a parallel region, which here made each kick 15 us slower.
 """
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 
-@njit(cache=True, error_model="numpy")
-def kick(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar):
-    """v += tau F/m and omega += tau T/I over a time tau [s].
-
-    Returns the largest |v| + tau |F|/m after the kick [m/s]: after the first half kick of velocity
-    Verlet, an upper bound of every speed predicted for the end of the step.
-    """
+@njit(cache=True, error_model="numpy", inline="always")
+def _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, start, stop):
+    """The kick of particles start ... stop - 1; returns their largest |v| + tau |F|/m after it [m/s]."""
     nv = 2 if planar else 3
     fastest = 0.0
-    for i in range(v.shape[0]):
+    for i in range(start, stop):
         v2 = 0.0
         a2 = 0.0
         for k in range(nv):
@@ -42,12 +40,13 @@ def kick(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar):
     return fastest
 
 
-@njit(cache=True, error_model="numpy")
-def drift(x, v, dt, x_ref):
-    """x += dt v. Returns (largest squared displacement from x_ref [m^2], True if every x and v is finite)."""
+@njit(cache=True, error_model="numpy", inline="always")
+def _drift_range(x, v, dt, x_ref, start, stop):
+    """The drift of particles start ... stop - 1; returns (their largest squared displacement from x_ref,
+    True if their x and v are finite)."""
     worst = 0.0
     finite = True
-    for i in range(x.shape[0]):
+    for i in range(start, stop):
         d2 = 0.0
         for k in range(3):
             x[i, k] += dt * v[i, k]
@@ -58,6 +57,56 @@ def drift(x, v, dt, x_ref):
         if d2 > worst:
             worst = d2
     return worst, finite
+
+
+@njit(cache=True, error_model="numpy")
+def _kick_serial(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar):
+    return _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, 0, v.shape[0])
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def _kick_chunks(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, n_chunks):
+    n = v.shape[0]
+    fastest = np.zeros(n_chunks)
+    for c in prange(n_chunks):
+        fastest[c] = _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, c * n // n_chunks,
+                                 (c + 1) * n // n_chunks)
+    return fastest.max()
+
+
+@njit(cache=True, error_model="numpy")
+def _drift_serial(x, v, dt, x_ref):
+    return _drift_range(x, v, dt, x_ref, 0, x.shape[0])
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def _drift_chunks(x, v, dt, x_ref, n_chunks):
+    n = x.shape[0]
+    worst = np.zeros(n_chunks)
+    finite = np.ones(n_chunks, np.bool_)
+    for c in prange(n_chunks):
+        worst[c], finite[c] = _drift_range(x, v, dt, x_ref, c * n // n_chunks, (c + 1) * n // n_chunks)
+    return worst.max(), finite.all()
+
+
+def kick(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, n_chunks=1):
+    """v += tau F/m and omega += tau T/I over a time tau [s], split into ``n_chunks`` contiguous ranges of
+    particles for as many threads (the result does not depend on their number).
+
+    Returns the largest |v| + tau |F|/m after the kick [m/s]: after the first half kick of velocity
+    Verlet, an upper bound of every speed predicted for the end of the step.
+    """
+    if n_chunks == 1:
+        return _kick_serial(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar)
+    return _kick_chunks(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, n_chunks)
+
+
+def drift(x, v, dt, x_ref, n_chunks=1):
+    """x += dt v, split as :func:`kick`. Returns (largest squared displacement from x_ref [m^2], True if
+    every x and v is finite)."""
+    if n_chunks == 1:
+        return _drift_serial(x, v, dt, x_ref)
+    return _drift_chunks(x, v, dt, x_ref, n_chunks)
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
