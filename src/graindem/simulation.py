@@ -250,16 +250,16 @@ class _ContactArrays:
         self.state = np.where(history[:, ACTIVE] > 0.5, ACTING, IDLE).astype(np.int8) if state is None else state
         self.live = np.empty(len(index), np.uint32)
 
-    def keep_acting(self) -> None:
+    def keep_acting(self, threads: int) -> None:
         """Drop the rows of the contacts that do not act (a rebuild carries only the others over), so that
         the old and the new history do not both exist in full (the peak memory of a rebuild)."""
-        index, history = active_rows(self.index, self.history)
+        index, history = active_rows(self.index, self.history, threads)
         self.__init__(index, history, np.full(len(index), ACTING, np.int8))
 
-    def remapped(self, index: NDArray[np.int64], n: int) -> _ContactArrays:
+    def remapped(self, index: NDArray[np.int64], n: int, threads: int) -> _ContactArrays:
         """The contacts ``index`` (sorted by key, ``n`` above every particle and wall index), with the
         histories of those that act carried over."""
-        return _ContactArrays(index, *carry_rows(self.index, self.history, index, n))
+        return _ContactArrays(index, *carry_rows(self.index, self.history, index, n, threads))
 
     def renumbered(self, new_index: NDArray[np.int64], n: int) -> _ContactArrays:
         """The same contacts after the particles were renumbered (particle k is now ``new_index[k]``),
@@ -546,15 +546,15 @@ class Simulation:
         self._shear_travel = 0.0
         if np.any(self.period > 0.0):
             self._wrap_into_box()
-        self.pairs.keep_acting()
-        self.wall_contacts.keep_acting()
+        self.pairs.keep_acting(self.threads)
+        self.wall_contacts.keep_acting(self.threads)
         if self.reorder_every and (self._reordered_at < 0 or
                                    self.step_count - self._reordered_at >= self.reorder_every):
             self._reorder()
         self.neighbors.build(p.position, p.radius, wl, self.shear)
         n = max(len(p), len(wl), 1)
-        self.pairs = self.pairs.remapped(self.neighbors.pairs, n)
-        self.wall_contacts = self.wall_contacts.remapped(self.neighbors.wall_pairs, n)
+        self.pairs = self.pairs.remapped(self.neighbors.pairs, n, self.threads)
+        self.wall_contacts = self.wall_contacts.remapped(self.neighbors.wall_pairs, n, self.threads)
         self._bounds[-1] = self.pairs.index.shape[0]  # one thread: one chunk of every pair
 
     def _reorder(self) -> None:

@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from graindem._kernels.history import active_rows, carry_rows
 from graindem._kernels.law import ACTIVE, NHIST, XI
 from graindem.neighbor import VerletList, brute_force_pairs, cell_list_pairs, remap_history
 
@@ -131,3 +132,23 @@ def test_wall_candidates_match_a_brute_force_over_every_wall_shape(seed):
     i, k = np.nonzero(radius[:, None] - walls.distance(x) > -skin)
     assert found == {(a, -1 - b) for a, b in zip(i.tolist(), k.tolist(), strict=True)}
     assert len(found) > 100
+
+
+@pytest.mark.parametrize("chunks", [2, 3, 7])
+def test_histories_carried_in_chunks_as_in_one(chunks):
+    """The merge and the compaction split into ranges (one per thread) give what one range gives, also
+    when a range starts between the rows of one particle or past the end of the old list."""
+    rng = np.random.default_rng(chunks)
+    n = 60
+    every = np.array([(i, j) for i in range(n) for j in range(i + 1, n)])
+    old = every[np.sort(rng.choice(len(every), 400, replace=False))]
+    new = every[np.sort(rng.choice(len(every), 300, replace=False))]
+    history = rng.random((len(old), NHIST))
+    history[:, ACTIVE] = rng.random(len(old)) < 0.5
+    one_history, one_state = carry_rows(old, history, new, n, 1)
+    history_c, state_c = carry_rows(old, history, new, n, chunks)
+    assert np.array_equal(one_history, history_c) and np.array_equal(one_state, state_c)
+    assert one_state.sum() > 0 and np.array_equal(one_state, one_history[:, ACTIVE] != 0.0)
+    for a, b in zip(active_rows(old, history, 1), active_rows(old, history, chunks), strict=True):
+        assert np.array_equal(a, b)
+    assert np.array_equal(active_rows(old, history, chunks)[0], old[history[:, ACTIVE] != 0.0])

@@ -6,7 +6,7 @@ of the carrying time and two arrays of the list's length at the rebuild's peak m
 """
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .contacts import ACTING, IDLE
 from .law import ACTIVE
@@ -28,46 +28,77 @@ def contact_keys(index, n):
     return keys
 
 
-@njit(cache=True, error_model="numpy")
-def active_rows(index, history):
+@njit(cache=True, error_model="numpy", parallel=True)
+def active_rows(index, history, n_chunks):
     """(index, history) of the contacts whose history is active, in their order: what a rebuild carries
-    over, so that the old and the new history never exist in full at once."""
-    kept = 0
-    for c in range(index.shape[0]):
-        kept += history[c, ACTIVE] != 0.0
-    kept_index = np.empty((kept, 2), np.int64)
-    kept_history = np.empty((kept, history.shape[1]))
-    row = 0
-    for c in range(index.shape[0]):
-        if history[c, ACTIVE] != 0.0:
-            kept_index[row, 0] = index[c, 0]
-            kept_index[row, 1] = index[c, 1]
-            for k in range(history.shape[1]):
-                kept_history[row, k] = history[c, k]
-            row += 1
+    over, so that the old and the new history never exist in full at once. ``n_chunks`` contiguous ranges
+    are counted and then copied in parallel."""
+    n_rows = index.shape[0]
+    kept = np.zeros(n_chunks + 1, np.int64)
+    for c in prange(n_chunks):
+        count = 0
+        for row in range(c * n_rows // n_chunks, (c + 1) * n_rows // n_chunks):
+            count += history[row, ACTIVE] != 0.0
+        kept[c + 1] = count
+    for c in range(n_chunks):
+        kept[c + 1] += kept[c]
+    kept_index = np.empty((kept[n_chunks], 2), np.int64)
+    kept_history = np.empty((kept[n_chunks], history.shape[1]))
+    for c in prange(n_chunks):
+        out = kept[c]
+        for row in range(c * n_rows // n_chunks, (c + 1) * n_rows // n_chunks):
+            if history[row, ACTIVE] != 0.0:
+                kept_index[out, 0] = index[row, 0]
+                kept_index[out, 1] = index[row, 1]
+                for k in range(history.shape[1]):
+                    kept_history[out, k] = history[row, k]
+                out += 1
     return kept_index, kept_history
 
 
-@njit(cache=True, error_model="numpy")
-def carry_rows(old_index, old_history, new_index, n):
+@njit(cache=True, error_model="numpy", inline="always")
+def _first_not_below(index, key, n):
+    """The first row of ``index`` (sorted by key) whose key is >= ``key`` (binary search)."""
+    lo = 0
+    hi = index.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if contact_key(index[mid, 0], index[mid, 1], n) < key:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def carry_rows(old_index, old_history, new_index, n, n_chunks):
     """(history, state) of the contacts ``new_index``: each active row of ``old_history`` copied to the row
     of the same contact and marked ACTING, every other row zero and IDLE (a new candidate cannot be
     touching: it was farther apart than the skin). Both lists are sorted by key, ``n`` is above every
-    particle and wall index. The rows are written once, without zeroing the array first."""
+    particle and wall index. The rows are written once, without zeroing the array first; ``n_chunks``
+    contiguous ranges of the new list are merged in parallel, each from the old row a binary search finds."""
     width = old_history.shape[1]
-    history = np.empty((new_index.shape[0], width))
-    state = np.empty(new_index.shape[0], np.int8)
-    a = 0
+    n_new = new_index.shape[0]
+    history = np.empty((n_new, width))
+    state = np.empty(n_new, np.int8)
     n_old = old_index.shape[0]
-    old_key = contact_key(old_index[0, 0], old_index[0, 1], n) if n_old else 0
-    for b in range(new_index.shape[0]):
-        key = contact_key(new_index[b, 0], new_index[b, 1], n)
-        while a < n_old and old_key < key:
-            a += 1
+    for c in prange(n_chunks):
+        first = c * n_new // n_chunks
+        last = (c + 1) * n_new // n_chunks
+        a = 0
+        old_key = 0
+        if first < last:
+            a = _first_not_below(old_index, contact_key(new_index[first, 0], new_index[first, 1], n), n)
             if a < n_old:
                 old_key = contact_key(old_index[a, 0], old_index[a, 1], n)
-        carried = a < n_old and old_key == key and old_history[a, ACTIVE] != 0.0
-        for k in range(width):
-            history[b, k] = old_history[a, k] if carried else 0.0
-        state[b] = ACTING if carried else IDLE
+        for b in range(first, last):
+            key = contact_key(new_index[b, 0], new_index[b, 1], n)
+            while a < n_old and old_key < key:
+                a += 1
+                if a < n_old:
+                    old_key = contact_key(old_index[a, 0], old_index[a, 1], n)
+            carried = a < n_old and old_key == key and old_history[a, ACTIVE] != 0.0
+            for k in range(width):
+                history[b, k] = old_history[a, k] if carried else 0.0
+            state[b] = ACTING if carried else IDLE
     return history, state

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .._kernels.cells import find_pairs
+from .._kernels.cells import bounding_box, find_pairs
 
 MAX_CELLS_PER_PARTICLE = 8
 """A sparse system in a large box would need very many empty cells; the cells are widened until there are
@@ -32,8 +32,9 @@ def cell_list_pairs(
     period = np.zeros(3) if period is None else np.asarray(period, dtype=np.float64)
     shear = np.zeros(2) if shear is None else np.asarray(shear, dtype=np.float64)
     periodic = period > 0.0
-    lo = np.where(periodic, 0.0 if box_lo is None else box_lo, x.min(axis=0))
-    extent = np.where(periodic, period, x.max(axis=0) - lo)
+    lowest, highest = bounding_box(x)
+    lo = np.where(periodic, 0.0 if box_lo is None else box_lo, lowest)
+    extent = np.where(periodic, period, highest - lo)
     cell = 2.0 * float(radius.max()) + skin
     while True:
         n_cells = np.maximum(1, np.floor(extent / cell)).astype(np.int64)

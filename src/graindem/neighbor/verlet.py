@@ -24,7 +24,7 @@ def remap_history(
 ) -> NDArray[np.float64]:
     """History rows for ``new_pairs``: carried over by key where the contact was listed and active before,
     zero for the others (a new candidate cannot be touching: it was farther apart than the skin)."""
-    return carry_rows(old_pairs, old_history, new_pairs, n)[0]
+    return carry_rows(old_pairs, old_history, new_pairs, n, 1)[0]
 
 
 def wall_candidates(x: NDArray[np.float64], radius: NDArray[np.float64], walls: Walls,
