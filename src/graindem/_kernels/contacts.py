@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..contact.table import E_STAR, HERTZ_MINDLIN, KN, LAW, MU_ROLL, ROLL_DAMPING, ROLL_EPSD, ROLL_MODEL
-from .law import ROLL_APPLIED, contact_force, epsd_torque, open_contact, rolling_torque
+from .law import CONTACT_MATH, ROLL_APPLIED, contact_force, epsd_torque, open_contact, rolling_torque
 from .surfaces import wall_gap
 from .vec3 import add, axpy, cross, dot, load, periods_up, scale, sheared_image, sub
 
@@ -59,7 +59,7 @@ def _predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, 
     return sub(vp, scale(cross(wi, n), lever))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n, fn, h, prm, row, dt, wall_spin):
     """Rolling-resistance torque on i of the contact of i with j (j < 0: a wall, turning with angular
     velocity ``wall_spin``, a tuple [rad/s]) [N m], by the pair's model: the constant torque
@@ -167,14 +167,6 @@ def _add(buf, t_buf, i, f, lever, nxf, sign):
     for k in range(3):
         buf[i, k] += sign * f[k]
         t_buf[i, k] -= lever * nxf[k]
-
-
-# Fast-math flags for the contact loops, only those that keep IEEE semantics for every finite value:
-# fused multiply-adds ("contract"), x / y as x * (1 / y) ("arcp") and no signed zeros ("nsz"). They change the
-# last bits of a force, not the order of any sum, so runs stay bit-for-bit repeatable; NaN and infinity keep
-# their meaning (the guards test for them). Measured on the dense 8000-particle bed: 1.57 against 1.72 ms per
-# pair loop on one thread; over the whole 6000-step settle run 2.5 % (medians of three alternating runs).
-CONTACT_MATH = {"contract", "arcp", "nsz"}
 
 
 # parallel=True also for one thread: the outlined loop of a parallel region compiles to faster code here

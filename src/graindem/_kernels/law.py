@@ -94,6 +94,19 @@ NHIST_ROLLING = 24
 ODD_COLUMNS = (XI, XI + 1, XI + 2, NORMAL, NORMAL + 1, NORMAL + 2, FT, FT + 1, FT + 2,
                ROLL_SPRING, ROLL_SPRING + 1, ROLL_SPRING + 2, ROLL_APPLIED, ROLL_APPLIED + 1, ROLL_APPLIED + 2)
 
+# Fast-math flags for the contact loops, only those that keep IEEE semantics for every finite value:
+# fused multiply-adds ("contract"), x / y as x * (1 / y) ("arcp") and no signed zeros ("nsz"). They change the
+# last bits of a force, not the order of any sum, so runs stay bit-for-bit repeatable; NaN and infinity keep
+# their meaning (the guards test for them). Measured on the dense 8000-particle bed: 1.57 against 1.72 ms per
+# pair loop on one thread; over the whole 6000-step settle run 2.5 % (medians of three alternating runs).
+CONTACT_MATH = {"contract", "arcp", "nsz"}
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def effective_radius(r_i, r_j):
+    """R* = R_i R_j / (R_i + R_j) [m]; R_i for a plane (r_j = 0)."""
+    return r_i if r_j == 0.0 else r_i * r_j / (r_i + r_j)
+
 
 @njit(cache=True, error_model="numpy", inline="always")
 def into_tangent_plane(u, n):
@@ -134,10 +147,9 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     """
     zero = (0.0, 0.0, 0.0)
     was_active = hist[ACTIVE] > 0.5
-    r_eff = r_i if r_j == 0.0 else r_i * r_j / (r_i + r_j)
     jkr = prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0
     # a formed JKR contact ends at delta_c < 0, every other contact at h = 0: ``gap`` is the way to that end
-    threshold = jkr_separation_overlap(r_eff, prm[E_STAR], prm[WORK_OF_ADHESION]) if jkr and was_active else 0.0
+    threshold = jkr_end_overlap(r_i, r_j, prm) if jkr and was_active else 0.0
     gap = h - threshold
     hdot_pred = -dot(v_dash, n)
     a = -0.5
@@ -161,48 +173,11 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     h_mid = h + hdot_pred * dt * 0.5 * (a + b)
     m_eff = 1.0 / inv_m_eff
     holds = gap > 0.0  # the contact holds at t_n (else it acts only in the part of the cell before or after)
-    cap_shift = 0.0  # added to the normal force for the Coulomb limit: what adhesion takes away
-    if jkr:
-        # the elastic-adhesive force at the middle of the active part, and the damping and tangential
-        # stiffness of the JKR contact radius (S_n = 2 E* a, k_t = 8 G* a)
-        e_star = prm[E_STAR]
-        w = prm[WORK_OF_ADHESION]
-        a_mid = jkr_contact_radius(h_mid, r_eff, e_star, w)
-        spring_mid = jkr_force(a_mid, r_eff, e_star, w)
-        a_now = jkr_contact_radius(h, r_eff, e_star, w)
-        spring = jkr_force(a_now, r_eff, e_star, w)
-        if holds:
-            stored = jkr_energy(a_now, r_eff, e_star, w)
-        else:
-            # not yet touching (0), or broken within this cell before t_n: it holds the work of separation
-            # until it is opened and that work is booked as lost
-            stored = jkr_separation_work(r_eff, e_star, w) if was_active else 0.0
-        gamma = prm[ALPHA] * math.sqrt(2.0 * e_star * a_mid * inv_m_eff)
-        kt = 8.0 * prm[G_STAR] * a_mid
-        c_t = prm[ALPHA] * math.sqrt(kt * m_eff)
-        # Thornton and Yin (1991, Powder Technol. 65:153): sliding at mu |F_n + 2 F_c|
-        cap_shift = 3.0 * math.pi * w * r_eff
-    elif prm[LAW] == HERTZ_MINDLIN:
-        # cell averages of h^(3/2) (spring) and h^(1/4) (Tsuji dashpot) over the active part; exact for an
-        # overlap linear in time, and at the mid-overlap when no event falls in the cell
-        hm = max(h_mid, 0.0)
-        h32 = hm * math.sqrt(hm)
-        h14 = math.sqrt(math.sqrt(hm))
-        if a > -0.5 or b < 0.5:
-            h_a = max(h + hdot_pred * dt * a, 0.0)
-            h_b = max(h + hdot_pred * dt * b, 0.0)
-            span = h_b - h_a
-            if abs(span) > 1e-12 * hm:
-                h32 = (h_b**2.5 - h_a**2.5) / (2.5 * span)
-                h14 = (h_b**1.25 - h_a**1.25) / (1.25 * span)
-        root_r = math.sqrt(r_eff)
-        spring_mid = 4.0 / 3.0 * prm[E_STAR] * root_r * h32
-        spring = 4.0 / 3.0 * prm[E_STAR] * root_r * h * math.sqrt(h) if h > 0.0 else 0.0
-        stored = 0.4 * spring * h  # K h^(5/2) 2/5
-        # dashpot per unit reduced mass [1/s]: alpha sqrt(S_n / m), S_n = 2 E* sqrt(R* h)
-        gamma = prm[ALPHA] * math.sqrt(2.0 * prm[E_STAR] * root_r * inv_m_eff) * h14
-        kt = 8.0 * prm[G_STAR] * root_r * math.sqrt(hm)
-        c_t = prm[ALPHA] * math.sqrt(kt * m_eff)
+    if prm[LAW] == HERTZ_MINDLIN:
+        spring_mid, spring, stored, gamma, kt, c_t, cap_shift = hertz_mindlin_normal(
+            h, h_mid, h + hdot_pred * dt * a, h + hdot_pred * dt * b, a > -0.5 or b < 0.5, r_i, r_j, inv_m_eff,
+            prm,
+            jkr, was_active, holds)
     else:
         kn = prm[KN]
         spring_mid = kn * h_mid
@@ -213,12 +188,12 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
             gamma += 2.0 * prm[ZETA_N] * math.sqrt(kn * inv_m_eff)
         kt = prm[KT]
         c_t = prm[GAMMA_T] * m_eff
-    cohesion = prm[COHESION]
-    if cohesion > 0.0:
-        attraction = cohesion_force(h_mid, r_i, r_j, cohesion)
+        cap_shift = 0.0  # added to the normal force for the Coulomb limit: what adhesion takes away
+    if prm[COHESION] > 0.0:
+        attraction, spring_shift, stored_shift = cohesion_terms(h_mid, h, r_i, r_j, prm[COHESION])
         spring_mid += attraction
-        spring += cohesion_force(h, r_i, r_j, cohesion)
-        stored += cohesion_energy(h, r_i, r_j, cohesion)
+        spring += spring_shift
+        stored += stored_shift
         cap_shift = -attraction
     c_n = gamma * m_eff
     hdot = hdot_pred
@@ -320,6 +295,84 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     return force, crossed, True, dissipated_normal, dissipated_tangential, dissipated_friction, 0.0, stored
 
 
+# Not inlined, nor jkr_end_overlap, cohesion_terms and the rolling resistance of the contact loops: the code
+# of every law in the loop slows the linear law down (the dense 8000-particle bed: a pair loop without the
+# Hertz-Mindlin, JKR, cohesion and rolling code at all took 1.21 against 1.28 ms; with that code out of line
+# 1.24 against 1.27, medians of six alternating runs), and a call costs these laws little against their square
+# roots and powers.
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
+def hertz_mindlin_normal(h, h_mid, h_a, h_b, event, r_i, r_j, inv_m_eff, prm, jkr, was_active, holds):
+    """The Hertz-Mindlin contact (with JKR adhesion when the pair has a work of adhesion) over the active
+    part of the cell, [t_n + a dt, t_n + b dt] (:func:`contact_force`): h, h_mid, h_a, h_b the overlap at
+    t_n, at the middle of the active part and at its ends [m]; ``event`` true when a first touch or a
+    separation falls in the cell; r_i, r_j the radii [m] (r_j = 0: a plane); inv_m_eff [1/kg];
+    ``was_active``: the contact acted in the last step; ``holds``: it holds at t_n.
+
+    Returns (spring force averaged over the active part [N], spring force at t_n [N], elastic energy at t_n
+    [J], dashpot per unit reduced mass gamma [1/s], tangential stiffness [N/m], tangential dashpot [kg/s],
+    the shift of the normal force for the Coulomb limit [N]).
+    """
+    m_eff = 1.0 / inv_m_eff
+    r_eff = effective_radius(r_i, r_j)
+    cap_shift = 0.0
+    if jkr:
+        # the elastic-adhesive force at the middle of the active part, and the damping and tangential
+        # stiffness of the JKR contact radius (S_n = 2 E* a, k_t = 8 G* a)
+        e_star = prm[E_STAR]
+        w = prm[WORK_OF_ADHESION]
+        a_mid = jkr_contact_radius(h_mid, r_eff, e_star, w)
+        spring_mid = jkr_force(a_mid, r_eff, e_star, w)
+        a_now = jkr_contact_radius(h, r_eff, e_star, w)
+        spring = jkr_force(a_now, r_eff, e_star, w)
+        if holds:
+            stored = jkr_energy(a_now, r_eff, e_star, w)
+        else:
+            # not yet touching (0), or broken within this cell before t_n: it holds the work of separation
+            # until it is opened and that work is booked as lost
+            stored = jkr_separation_work(r_eff, e_star, w) if was_active else 0.0
+        gamma = prm[ALPHA] * math.sqrt(2.0 * e_star * a_mid * inv_m_eff)
+        kt = 8.0 * prm[G_STAR] * a_mid
+        c_t = prm[ALPHA] * math.sqrt(kt * m_eff)
+        # Thornton and Yin (1991, Powder Technol. 65:153): sliding at mu |F_n + 2 F_c|
+        cap_shift = 3.0 * math.pi * w * r_eff
+        return spring_mid, spring, stored, gamma, kt, c_t, cap_shift
+    # cell averages of h^(3/2) (spring) and h^(1/4) (Tsuji dashpot) over the active part; exact for an
+    # overlap linear in time, and at the mid-overlap when no event falls in the cell
+    hm = max(h_mid, 0.0)
+    h32 = hm * math.sqrt(hm)
+    h14 = math.sqrt(math.sqrt(hm))
+    if event:
+        h_a = max(h_a, 0.0)
+        h_b = max(h_b, 0.0)
+        span = h_b - h_a
+        if abs(span) > 1e-12 * hm:
+            h32 = (h_b**2.5 - h_a**2.5) / (2.5 * span)
+            h14 = (h_b**1.25 - h_a**1.25) / (1.25 * span)
+    root_r = math.sqrt(r_eff)
+    spring_mid = 4.0 / 3.0 * prm[E_STAR] * root_r * h32
+    spring = 4.0 / 3.0 * prm[E_STAR] * root_r * h * math.sqrt(h) if h > 0.0 else 0.0
+    stored = 0.4 * spring * h  # K h^(5/2) 2/5
+    # dashpot per unit reduced mass [1/s]: alpha sqrt(S_n / m), S_n = 2 E* sqrt(R* h)
+    gamma = prm[ALPHA] * math.sqrt(2.0 * prm[E_STAR] * root_r * inv_m_eff) * h14
+    kt = 8.0 * prm[G_STAR] * root_r * math.sqrt(hm)
+    c_t = prm[ALPHA] * math.sqrt(kt * m_eff)
+    return spring_mid, spring, stored, gamma, kt, c_t, cap_shift
+
+
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
+def jkr_end_overlap(r_i, r_j, prm):
+    """The overlap at which a formed JKR contact of the pair separates, -delta_c < 0 [m]."""
+    return jkr_separation_overlap(effective_radius(r_i, r_j), prm[E_STAR], prm[WORK_OF_ADHESION])
+
+
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
+def cohesion_terms(h_mid, h, r_i, r_j, cohesion):
+    """(attraction over the active part [N], at t_n [N], its potential energy at t_n [J]) of the cohesion
+    law (:func:`graindem._kernels.adhesion.cohesion_force`) at the overlaps h_mid and h [m]."""
+    return (cohesion_force(h_mid, r_i, r_j, cohesion), cohesion_force(h, r_i, r_j, cohesion),
+            cohesion_energy(h, r_i, r_j, cohesion))
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def rolling_torque(w_rel, n, fn, mu_r, r_roll, i_eff, dt):
     """Rolling resistance of one contact: the constant directional torque of Ai, Chen, Rotter and Ooi
@@ -391,8 +444,7 @@ def open_contact(hist, prm, r_i, r_j):
     released = hist[E_TANGENTIAL] + (hist[E_ROLLING] if hist.shape[0] > E_ROLLING else 0.0)
     broken = 0.0
     if prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0 and hist[ACTIVE] > 0.5:
-        broken = jkr_separation_work(r_i if r_j == 0.0 else r_i * r_j / (r_i + r_j), prm[E_STAR],
-                                     prm[WORK_OF_ADHESION])
+        broken = jkr_separation_work(effective_radius(r_i, r_j), prm[E_STAR], prm[WORK_OF_ADHESION])
     clear_history(hist)
     return released, broken
 
