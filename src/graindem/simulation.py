@@ -240,7 +240,8 @@ def _resolve_threads(threads: int | None) -> int:
 class _ContactArrays:
     """Candidate contacts (rows (i, j), j = -1 - k for wall k) with their history (which also holds what
     each did in the last step) and state; remapped by contact key when the neighbour list is rebuilt.
-    ``live`` is the pair loop's work space (:func:`graindem._kernels.contacts.pair_forces`)."""
+    ``live`` is the pair loop's work space (:func:`graindem._kernels.contacts.pair_forces`). Without a
+    ``state``, each contact's comes from its history (ACTING if active, else IDLE)."""
 
     def __init__(self, index: NDArray[np.int64], history: NDArray[np.float64],
                  state: NDArray[np.int8] | None = None):
@@ -253,8 +254,9 @@ class _ContactArrays:
     def keep_acting(self, threads: int) -> None:
         """Drop the rows of the contacts that do not act (a rebuild carries only the others over), so that
         the old and the new history do not both exist in full (the peak memory of a rebuild)."""
-        index, history = active_rows(self.index, self.history, threads)
-        self.__init__(index, history, np.full(len(index), ACTING, np.int8))
+        self.index, self.history = active_rows(self.index, self.history, threads)
+        self.state = np.full(len(self.index), ACTING, np.int8)
+        self.live = np.empty(len(self.index), np.uint32)
 
     def remapped(self, index: NDArray[np.int64], n: int, threads: int) -> _ContactArrays:
         """The contacts ``index`` (sorted by key, ``n`` above every particle and wall index), with the
@@ -612,8 +614,8 @@ class Simulation:
         return (self._slot - 1) % self._f_pool.shape[0]
 
     def _compute_forces(self, correct_timing: bool) -> None:
-        """Total force and torque at the current positions; the previous ones are kept (swapped buffers)
-        because the contact law reads them."""
+        """Total force and torque at the current positions; the previous ones are kept (in the pools' slot
+        before the current one) because the contact law reads them."""
         p, wl = self.particles, self.walls
         f_prev, t_prev = self.force, self.torque
         self._slot = first = (self._slot + 1) % self._f_pool.shape[0]
