@@ -5,10 +5,10 @@ velocities, so that in 2D the z coordinate and the in-plane spin components stay
 Fixed particles have zero inverse mass and inertia: kicks leave them alone and drifts move them with
 their given velocity.
 
-On several threads, kicks and drifts run in one contiguous range of particles per thread, the ranges
-that the force sum (also by particle) gives each thread, so that each core mostly reads what it has just
-written: on the 8000-particle settle bed on two threads the two kicks and the drift took 0.083 against
-0.11 ms a step. On one thread they run without a parallel region, which here made each kick 15 us slower.
+On several threads, kicks and drifts run in one contiguous range of particles per thread (the ranges in
+which the force sum, also by particle, splits its work): on the 8000-particle settle bed on two threads the
+two kicks and the drift took 0.083 against 0.11 ms a step. On one thread they run without a parallel region,
+which here made each kick 15 us slower.
 """
 
 import math
