@@ -18,7 +18,15 @@ import numpy as np
 from numba import njit, prange
 
 from ..contact.table import E_STAR, HERTZ_MINDLIN, KN, LAW, MU_ROLL, ROLL_DAMPING, ROLL_EPSD, ROLL_MODEL
-from .law import CONTACT_MATH, ROLL_APPLIED, contact_force, epsd_torque, open_contact, rolling_torque
+from .law import (
+    CONTACT_MATH,
+    ROLL_APPLIED,
+    contact_force,
+    effective_radius,
+    epsd_torque,
+    open_contact,
+    rolling_torque,
+)
 from .surfaces import wall_gap
 from .vec3 import add, axpy, cross, dot, load, periods_up, scale, sheared_image, sub
 
@@ -77,7 +85,7 @@ def _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n, fn, h, prm,
     else:
         w_pred = sub(w_pred, _spin_at(w, t_prev, inv_inertia, tau, j))
         w_half = sub(w_half, load(w, j))
-        r_roll = radius[i] * radius[j] / (radius[i] + radius[j])
+        r_roll = effective_radius(radius[i], radius[j])
         i_eff = 1.0 / (inv_inertia[i] + inv_inertia[j])
         i_r = 1.0 / (1.0 / (1.0 / inv_inertia[i] + radius[i] ** 2 / inv_mass[i])
                      + 1.0 / (1.0 / inv_inertia[j] + radius[j] ** 2 / inv_mass[j]))

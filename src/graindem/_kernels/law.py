@@ -176,8 +176,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     if prm[LAW] == HERTZ_MINDLIN:
         spring_mid, spring, stored, gamma, kt, c_t, cap_shift = hertz_mindlin_normal(
             h, h_mid, h + hdot_pred * dt * a, h + hdot_pred * dt * b, a > -0.5 or b < 0.5, r_i, r_j, inv_m_eff,
-            prm,
-            jkr, was_active, holds)
+            prm, jkr, was_active, holds)
     else:
         kn = prm[KN]
         spring_mid = kn * h_mid
