@@ -63,7 +63,7 @@ def profile_steps(sim, steps: int) -> dict[str, float]:
 
 def time_pair_loop(sim, calls: int = 200, repeats: int = 7) -> float:
     """Median milliseconds of one pair loop on the simulation's current state (its history and state are
-    restored before each call, outside the timing)."""
+    restored before each call, outside the timing), as in a step that records no contact report."""
     p, c = sim.particles, sim.pairs
     history, state = c.history.copy(), c.state.copy()
     f_prev, t_prev = sim.force.copy(), sim.torque.copy()
@@ -76,7 +76,7 @@ def time_pair_loop(sim, calls: int = 200, repeats: int = 7) -> float:
         pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, sim.inv_mass,
                     sim.inv_inertia, p.material, sim.table, c.history, c.state, sim.correct_contact_timing, sim.dt,
                     sim._reach, sim._adhesion_range, sim._spin, bounds, f_pool, t_pool, 1, sim._guard, sim._energy,
-                    sim.period, sim.shear, c.live)
+                    sim.period, sim.shear, c.live, c.report, False)
 
     times = []
     for _ in range(repeats):

@@ -33,6 +33,8 @@ class Inlet(Observer):
     start, stop : when it inserts [s]; every : steps between insertions; seed : of its random draws
     """
 
+    reads_contacts = False
+
     def __init__(self, name: str, box_min, box_max, mass_rate: float, distribution: str, mean: float, std: float,
                  bounds: tuple[float, float], density: float, material: int = 0, velocity=(0.0, 0.0, 0.0),
                  start: float = 0.0, stop: float = math.inf, every: int = 100, seed: int = 0, dimension: int = 3):

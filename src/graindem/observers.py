@@ -35,6 +35,10 @@ class Observer:
     """Fires every ``every`` steps (and at step 0), or, with ``interval``, whenever the simulated time has
     passed the next multiple of ``interval`` [s] (and at step 0)."""
 
+    reads_contacts = True
+    """Whether :meth:`fire` reads :meth:`graindem.simulation.Simulation.contacts`: the contact loops record
+    what each contact did only in the steps after which such an observer fires."""
+
     def __init__(self, every: int = 1, interval: float | None = None):
         if every < 1:
             raise ValueError("every must be >= 1")
@@ -44,15 +48,25 @@ class Observer:
         self.interval = interval
         self._last_slot = -1
 
+    def _slot(self, time: float, dt: float) -> int:
+        """The multiple of ``interval`` that the time ``time`` [s] has passed, with a tolerance of a millionth
+        of a step dt [s] for rounding in t = n dt."""
+        return math.floor((time + 1e-6 * dt) / self.interval)
+
     def due(self, sim) -> bool:
         if self.interval is None:
             return sim.step_count % self.every == 0
-        # the slot of the current time, with a tolerance of a millionth of a step for rounding in t = n dt
-        slot = math.floor((sim.time + 1e-6 * sim.dt) / self.interval)
+        slot = self._slot(sim.time, sim.dt)
         if slot > self._last_slot:
             self._last_slot = slot
             return True
         return False
+
+    def due_after_next_step(self, sim) -> bool:
+        """Whether :meth:`due` will be true after the next step of ``sim`` (asking does not move the trigger)."""
+        if self.interval is None:
+            return (sim.step_count + 1) % self.every == 0
+        return self._slot((sim.step_count + 1) * sim.dt, sim.dt) > self._last_slot
 
     def maybe_fire(self, sim) -> None:
         if self.due(sim):
@@ -68,6 +82,8 @@ class Observer:
 class ParticleCsv(Observer):
     """``particles.csv``: step, time, id, position, velocity, angular velocity and total force of every
     particle."""
+
+    reads_contacts = False
 
     COLUMNS = ["step", "time", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx", "fy", "fz"]
     UNITS = ["-", "s", "-", "m", "m", "m", "m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s", "N", "N", "N"]
@@ -129,6 +145,8 @@ class ContactCsv(Observer):
 
 class EnergyCsv(Observer):
     """``energy.csv``: the energy ledger (:meth:`Simulation.energy_ledger`) every ``every`` steps."""
+
+    reads_contacts = False
 
     KEYS = ["kinetic", "rotational", "potential", "elastic", "dissipated_normal_damping",
             "dissipated_tangential_damping", "dissipated_friction", "dissipated_rolling", "dissipated_adhesion",
@@ -262,6 +280,8 @@ class Hdf5Writer(Observer):
     """``particles.h5``: position, velocity, omega and force of every particle per frame, with radius and
     material once (:mod:`graindem.io.hdf5` for the layout and reading while the run goes on)."""
 
+    reads_contacts = False
+
     FIELDS = {"position": "m", "velocity": "m/s", "omega": "rad/s", "force": "N"}
 
     def __init__(self, path: str | Path, sim, every: int = 1, interval: float | None = None):
@@ -285,6 +305,8 @@ class Hdf5Writer(Observer):
 
 class CheckpointWriter(Observer):
     """``DIR/checkpoint-STEP.npz`` every ``every`` steps (not at step 0), keeping the newest ``keep``."""
+
+    reads_contacts = False
 
     def __init__(self, directory: str | Path, every: int, keep: int, scenario_text: str):
         super().__init__(every)

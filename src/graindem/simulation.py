@@ -30,8 +30,14 @@ from ._kernels.contacts import (
     ACTING,
     DISSIPATED_ADHESION,
     DISSIPATED_ROLLING,
+    FN_DAMPING,
+    FN_ELASTIC,
+    FORCE,
     IDLE,
     NENERGY,
+    NGUARD,
+    NREPORT,
+    OVERLAP,
     STORED,
     WALL_WORK,
     balanced_bounds,
@@ -43,19 +49,7 @@ from ._kernels.contacts import (
 )
 from ._kernels.history import active_rows, carry_rows
 from ._kernels.integrate import drift, kick, total_forces
-from ._kernels.law import (
-    ACTIVE,
-    FN_APPLIED,
-    FN_DAMPING,
-    FN_ELASTIC,
-    FT,
-    NHIST,
-    NHIST_ROLLING,
-    NORMAL,
-    ODD_COLUMNS,
-    OVERLAP,
-    VIMPACT,
-)
+from ._kernels.law import ACTIVE, NHIST, NHIST_ROLLING, NORMAL, ODD_COLUMNS, VIMPACT
 from .contact import ContactLaw, HertzMindlinContact
 from .contact.table import ALPHA, E_STAR, GAMMA_T, HERTZ_MINDLIN, LAW, MU_ROLL, WORK_OF_ADHESION
 from .errors import InputError, NonFiniteStateError, UnphysicalContactError, UnstableError
@@ -237,11 +231,24 @@ def _resolve_threads(threads: int | None) -> int:
     return threads
 
 
+# Checkpoints written before the output columns left the history (rows of 17 columns, 24 with rolling
+# resistance) held the overlap, the two point forces and the tangential force (columns 10-15) between
+# FN_APPLIED and E_TANGENTIAL: the columns of such a row that the history keeps, in its order.
+_EARLIER_HISTORY = {17: [*range(10), 16], 24: [*range(10), *range(16, 24)]}
+
+
+def _history_columns(history: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A copy of a checkpoint's history in the columns of :mod:`graindem._kernels.law`."""
+    columns = _EARLIER_HISTORY.get(history.shape[1])
+    return history[:, columns] if columns is not None else history.copy()
+
+
 class _ContactArrays:
-    """Candidate contacts (rows (i, j), j = -1 - k for wall k) with their history (which also holds what
-    each did in the last step) and state; remapped by contact key when the neighbour list is rebuilt.
-    ``live`` is the pair loop's work space (:func:`graindem._kernels.contacts.pair_forces`). Without a
-    ``state``, each contact's comes from its history (ACTING if active, else IDLE)."""
+    """Candidate contacts (rows (i, j), j = -1 - k for wall k) with their history and state; remapped by
+    contact key when the neighbour list is rebuilt. ``live`` is the pair loop's work space
+    (:func:`graindem._kernels.contacts.pair_forces`), ``report`` what each contact did in the last step that
+    recorded it (:meth:`reporting`), for outputs. Without a ``state``, each contact's comes from its history
+    (ACTING if active, else IDLE)."""
 
     def __init__(self, index: NDArray[np.int64], history: NDArray[np.float64],
                  state: NDArray[np.int8] | None = None):
@@ -250,6 +257,14 @@ class _ContactArrays:
         # acting in the last step <=> history active; the kernels keep both in step
         self.state = np.where(history[:, ACTIVE] > 0.5, ACTING, IDLE).astype(np.int8) if state is None else state
         self.live = np.empty(len(index), np.uint32)
+        self.report = np.empty((0, NREPORT))
+
+    def reporting(self) -> NDArray[np.float64]:
+        """The report, a row for each contact (:data:`graindem._kernels.contacts.NREPORT` columns), for the
+        contact loops to write in this step: allocated when the list has changed since the last one."""
+        if len(self.report) != len(self.index):
+            self.report = np.empty((len(self.index), NREPORT))
+        return self.report
 
     def keep_acting(self, threads: int) -> None:
         """Drop the rows of the contacts that do not act (a rebuild carries only the others over), so that
@@ -386,8 +401,8 @@ class Simulation:
         self._f_pool = np.zeros((self.threads + 1, n, 3))
         self._t_pool = np.zeros((self.threads + 1, n, 3))
         self._slot = 0
-        self._guard = np.zeros((self.threads, 3))
-        self._wall_guard = np.zeros((self.threads, 3))
+        self._guard = np.zeros((self.threads, NGUARD))
+        self._wall_guard = np.zeros((self.threads, NGUARD))
         self._energy = np.zeros((self.threads, NENERGY))
         self._wall_energy = np.zeros((self.threads, NENERGY))
         # energy ledger: dissipation summed over every force evaluation (each covers one step, centred on
@@ -468,7 +483,10 @@ class Simulation:
         self._inserted_energy = 0.0
         self.inlet_state: dict[str, float] = {}
         """Counters of inlets (:mod:`graindem.inlet`), kept here so that checkpoints carry them."""
-        self._compute_forces(correct_timing=False)
+        # the contact report is that of step _recorded_at (-1: none); add_particles keeps it in _held_report
+        self._held_report: dict[str, NDArray] | None = None
+        self._compute_forces(correct_timing=False, record=True)
+        self._recorded_at = 0
         self._check_contacts(*self._last_guard)
         self._energy_start = self.energy_ledger()
         self._energy_scale = 0.0
@@ -542,7 +560,9 @@ class Simulation:
         log.warning(message)
 
     # ---------------------------------------------------------------- the step
-    def _rebuild_neighbors(self) -> None:
+    def _rebuild_neighbors(self, renumber: bool = True) -> None:
+        """Rebuild the neighbour lists, carrying the histories over; renumber the particles first when
+        ``reorder_every`` says so and ``renumber`` allows it."""
         p, wl = self.particles, self.walls
         self._wall_travel = 0.0
         self._shear_travel = 0.0
@@ -550,7 +570,7 @@ class Simulation:
             self._wrap_into_box()
         self.pairs.keep_acting(self.threads)
         self.wall_contacts.keep_acting(self.threads)
-        if self.reorder_every and (self._reordered_at < 0 or
+        if renumber and self.reorder_every and (self._reordered_at < 0 or
                                    self.step_count - self._reordered_at >= self.reorder_every):
             self._reorder()
         self.neighbors.build(p.position, p.radius, wl, self.shear)
@@ -613,26 +633,28 @@ class Simulation:
         """The slot of the force and torque pools that holds the previous step's totals."""
         return (self._slot - 1) % self._f_pool.shape[0]
 
-    def _compute_forces(self, correct_timing: bool) -> None:
+    def _compute_forces(self, correct_timing: bool, record: bool) -> None:
         """Total force and torque at the current positions; the previous ones are kept (in the pools' slot
-        before the current one) because the contact law reads them."""
+        before the current one) because the contact law reads them. With ``record``, the contact loops also
+        write what each contact did into its list's report (for :meth:`contacts`)."""
         p, wl = self.particles, self.walls
         f_prev, t_prev = self.force, self.torque
         self._slot = first = (self._slot + 1) % self._f_pool.shape[0]
         f_pool, t_pool = self._f_pool, self._t_pool
         c = self.pairs
+        no_report = np.empty((0, NREPORT))
         if self.threads > 1:
             balanced_bounds(c.state, self._bounds)
         pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
                     self.inv_inertia, p.material, self.table, c.history, c.state, correct_timing, self.dt,
                     self._reach, self._adhesion_range, self._spin, self._bounds, f_pool, t_pool, first, self._guard,
-                    self._energy, self.period, self.shear, c.live)
+                    self._energy, self.period, self.shear, c.live, c.reporting() if record else no_report, record)
         c = self.wall_contacts
         wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
                     self.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge, wl.velocity,
                     wl.omega, wl.centre, wl.material, self.table, c.history, c.state, correct_timing, self.dt,
                     self._reach, self._adhesion_range, self._spin, f_pool, t_pool, first, self._wall_guard,
-                    self._wall_energy)
+                    self._wall_energy, c.reporting() if record else no_report, record)
         total_forces(f_pool, t_pool, first, p.mass, self.inv_mass, self.gravity)
         self._last_guard = (worst_contact(self._guard), worst_contact(self._wall_guard))
         energy = (self._energy + self._wall_energy).sum(axis=0)
@@ -650,8 +672,11 @@ class Simulation:
         self._dissipation_sum += self._dissipation_last
         self._elastic_energy = float(energy[STORED])
 
-    def step(self) -> None:
-        """Advance one time step dt and check the guards."""
+    def step(self, record: bool = True) -> None:
+        """Advance one time step dt and check the guards. ``record``: keep what each contact did in this step,
+        for :meth:`contacts` (:meth:`run` asks for it only in the steps after which an output reads it)."""
+        self._recorded_at = -1
+        self._held_report = None
         p = self.particles
         planar = self.dimension == 2
         dt = self.dt
@@ -663,7 +688,7 @@ class Simulation:
             # no contact whose gap exceeds this can close within half a step
             self._reach = dt * fastest
             t1 = self._drift(dt)
-            self._compute_forces(self.correct_contact_timing)
+            self._compute_forces(self.correct_contact_timing, record)
             t2 = clock()
             kick(p.velocity, p.omega, self.force, self.torque, self.inv_mass, self.inv_inertia, 0.5 * dt, planar,
                  self.threads)
@@ -675,10 +700,12 @@ class Simulation:
                  self.threads)
             if self.integrator == "symplectic_euler":
                 t1 = self._drift(dt)
-            self._compute_forces(False)
+            self._compute_forces(False, record)
             t2 = clock()
         self.time = (self.step_count + 1) * dt
         self.step_count += 1
+        if record:
+            self._recorded_at = self.step_count
         self._check_contacts(*self._last_guard)
         if self._energy_guard and self.step_count % ENERGY_CHECK_EVERY == 0:
             self._check_energy()
@@ -749,62 +776,68 @@ class Simulation:
     def run(self, steps: int, observers: Iterable = (), should_stop: Callable[[], bool] | None = None) -> int:
         """Advance ``steps`` steps, firing each observer whose trigger is due (also before the first
         step when the simulation has not moved yet). ``should_stop`` is asked after every step; when it
-        says yes the run ends there. Returns the number of steps done."""
+        says yes the run ends there. Returns the number of steps done. The contacts are recorded
+        (:meth:`contacts`) in the last step and in those after which an observer that reads them fires."""
         observers = list(observers)
+        readers = [obs for obs in observers if obs.reads_contacts]
         if self.step_count == 0:
             for obs in observers:
                 obs.maybe_fire(self)
-        for done in range(int(steps)):
-            self.step()
+        steps = int(steps)
+        for done in range(steps):
+            self.step(record=done == steps - 1 or any(obs.due_after_next_step(self) for obs in readers))
             for obs in observers:
                 obs.maybe_fire(self)
             if should_stop is not None and should_stop():
                 return done + 1
-        return int(steps)
+        return steps
 
     # ---------------------------------------------------------------- guards
     def _check_contacts(self, pair_guard: tuple, wall_guard: tuple) -> None:
         worst, worst_p, crossed_p = pair_guard
         if crossed_p >= 0:
-            self._unphysical_pair(crossed_p, crossed=True)
+            self._unphysical_pair(crossed_p, crossed=True, ratio=math.nan)
         elif worst > self.max_overlap_fraction:
-            self._unphysical_pair(worst_p, crossed=False)
+            self._unphysical_pair(worst_p, crossed=False, ratio=worst)
         worst, worst_q, crossed_q = wall_guard
         if crossed_q >= 0:
-            self._unphysical_wall(crossed_q, crossed=True)
+            self._unphysical_wall(crossed_q, crossed=True, ratio=math.nan)
         elif worst > self.max_overlap_fraction:
-            self._unphysical_wall(worst_q, crossed=False)
+            self._unphysical_wall(worst_q, crossed=False, ratio=worst)
 
-    def _unphysical_pair(self, p: int, crossed: bool) -> None:
+    def _unphysical_pair(self, p: int, crossed: bool, ratio: float) -> None:
         c = self.pairs
         i, j = (int(k) for k in c.index[p])
         r = self.particles.radius
         m_eff = 1.0 / (self.inv_mass[i] + self.inv_mass[j])
         ids = self.particles.ids
-        self._unphysical((ids[i], ids[j], crossed), f"particles {ids[i]} and {ids[j]}", float(c.history[p, OVERLAP]),
+        self._unphysical((ids[i], ids[j], crossed), f"particles {ids[i]} and {ids[j]}", ratio,
                          float(min(r[i], r[j])), m_eff, float(r[i] * r[j] / (r[i] + r[j])),
                          (int(self.particles.material[i]), int(self.particles.material[j])),
                          float(c.history[p, VIMPACT]), crossed, "their centres have crossed")
 
-    def _unphysical_wall(self, q: int, crossed: bool) -> None:
+    def _unphysical_wall(self, q: int, crossed: bool, ratio: float) -> None:
         c = self.wall_contacts
         i, j = (int(k) for k in c.index[q])
         r = float(self.particles.radius[i])
         materials = (int(self.particles.material[i]), int(self.walls.material[-1 - j]))
         who = self.particles.ids[i]
-        self._unphysical((who, j, crossed), f"particle {who} and wall {-1 - j}", float(c.history[q, OVERLAP]), r,
+        self._unphysical((who, j, crossed), f"particle {who} and wall {-1 - j}", ratio, r,
                          float(self.particles.mass[i]), r, materials, float(c.history[q, VIMPACT]), crossed,
                          "its centre has passed through the wall")
 
-    def _unphysical(self, key: tuple, who: str, h: float, r_min: float, m_eff: float,
+    def _unphysical(self, key: tuple, who: str, ratio: float, r_min: float, m_eff: float,
                     r_eff: float, materials: tuple[int, int], v_impact: float, crossed: bool,
                     crossing_text: str) -> None:
+        """Stop (or with ``allow_unphysical`` warn, once per contact) on a contact whose centres crossed or
+        whose overlap is ``ratio`` [-] of the smaller radius ``r_min`` [m], above the limit."""
         if self.allow_unphysical and key in self._reported:
             return
         v = max(v_impact, 0.0)
         expected = self.contact.collision(m_eff, r_eff, v, *materials).max_overlap if v > 0.0 else math.nan
         what = crossing_text if crossed else (
-            f"its overlap {h:.4g} m is {h / r_min:.3g} of the smaller radius (limit {self.max_overlap_fraction:g})"
+            f"its overlap {ratio * r_min:.4g} m is {ratio:.3g} of the smaller radius "
+            f"(limit {self.max_overlap_fraction:g})"
         )
         message = (
             f"Unphysical contact between {who} at t = {self.time:.6g} s (step {self.step_count}): {what}. "
@@ -869,7 +902,8 @@ class Simulation:
         """Add particles between steps (an inlet). They must not overlap anything (the caller places
         them); they start with their weight as force. Their kinetic, rotational and potential energy is
         booked in the ledger as ``inserted``, so that its total stays constant. Contact histories of the
-        particles already present are kept."""
+        particles already present are kept, and so is what :meth:`contacts` says of the last step (this
+        rebuild of the neighbour lists does not renumber the particles)."""
         if len(new) == 0:
             return
         if self.dimension == 2 and (np.any(new.position[:, 2] != 0.0) or np.any(new.velocity[:, 2] != 0.0)):
@@ -894,7 +928,9 @@ class Simulation:
             0.5 * np.sum(p.mass[added] * np.sum(p.velocity[added] ** 2, axis=1))
             + 0.5 * np.sum(p.inertia[added] * np.sum(p.omega[added] ** 2, axis=1))
             - np.sum(p.mass[added][free] * (p.position[added][free] @ self.gravity)))
-        self._rebuild_neighbors()
+        held = self.contacts() if self._recorded_at == self.step_count else None
+        self._rebuild_neighbors(renumber=False)
+        self._held_report = held
 
     # ---------------------------------------------------------------- views
     def contacts(self) -> dict[str, NDArray]:
@@ -904,19 +940,30 @@ class Simulation:
         normal from j to i), ``normal`` (unit, from j to i) and ``force`` on i [N] as applied in this step.
 
         With the contact-timing correction, a contact that touches within the next half step or separated
-        within the last one acts for that part of the step: its overlap is then slightly negative."""
-        rows = [(c.index[a], c.history[a]) for c in (self.pairs, self.wall_contacts) for a in [c.state != IDLE]]
+        within the last one acts for that part of the step: its overlap is then slightly negative.
+
+        The contact loops record this in the steps told to (:meth:`step`'s ``record``, by default every step;
+        :meth:`run` records its last step and those after which an observer that reads contacts fires). Raises
+        RuntimeError when the last step was not recorded."""
+        if self._recorded_at != self.step_count:
+            raise RuntimeError(
+                f"the contacts of step {self.step_count} were not recorded: call step() (it records by default), "
+                "or give run() an observer whose reads_contacts is true")
+        if self._held_report is not None:
+            return {k: v.copy() for k, v in self._held_report.items()}
+        rows = [(c.index[a], c.history[a], c.report[a]) for c in (self.pairs, self.wall_contacts)
+                for a in [c.state != IDLE]]
         index = np.concatenate([r[0] for r in rows])
         hist = np.concatenate([r[1] for r in rows])
-        normal = hist[:, NORMAL:NORMAL + 3]
+        report = np.concatenate([r[2] for r in rows])
         return {
             "i": index[:, 0],
             "j": index[:, 1],
-            "overlap": hist[:, OVERLAP],
-            "fn_elastic": hist[:, FN_ELASTIC],
-            "fn_damping": hist[:, FN_DAMPING],
-            "normal": normal,
-            "force": hist[:, FN_APPLIED, None] * normal + hist[:, FT:FT + 3],
+            "overlap": report[:, OVERLAP],
+            "fn_elastic": report[:, FN_ELASTIC],
+            "fn_damping": report[:, FN_DAMPING],
+            "normal": hist[:, NORMAL:NORMAL + 3],
+            "force": report[:, FORCE:FORCE + 3],
         }
 
     # ---------------------------------------------------------------- checkpoints
@@ -965,9 +1012,12 @@ class Simulation:
         self._reordered_at = int(state.get("reordered_at", -1))
         self.inv_mass = p.inverse_mass
         self.inv_inertia = p.inverse_inertia
-        self.pairs = _ContactArrays(state["pairs.index"].copy(), state["pairs.history"].copy())
+        self.pairs = _ContactArrays(state["pairs.index"].copy(), _history_columns(state["pairs.history"]))
         self.wall_contacts = _ContactArrays(state["wall_contacts.index"].copy(),
-                                            state["wall_contacts.history"].copy())
+                                            _history_columns(state["wall_contacts.history"]))
+        # what the contacts did is recorded again in the next step
+        self._recorded_at = -1
+        self._held_report = None
         self.pairs.state[:] = state["pairs.state"]
         self.wall_contacts.state[:] = state["wall_contacts.state"]
         self.neighbors.pairs = self.pairs.index

@@ -1,12 +1,14 @@
 """Checkpoint and restart: a run of 2N steps equals N steps plus a restart for N more, bit for bit."""
 
 import copy
+import json
 import tomllib
 
 import numpy as np
 import pytest
 
 from graindem import parse_scenario
+from graindem._kernels.law import FN_APPLIED, NHIST
 from graindem.cli import main
 from graindem.io import read_checkpoint
 
@@ -98,3 +100,23 @@ def test_checkpoint_every_is_required():
         parse_scenario(data)
 
 
+
+
+def test_a_checkpoint_with_the_earlier_history_rows_continues_the_same(runs):
+    """Checkpoints written before the output columns left the history (six more columns after FN_APPLIED)
+    load into the current layout: the run from them is the run from the current checkpoint."""
+    text, state = read_checkpoint(runs / "full" / "checkpoint-000010000.npz")
+    earlier = dict(state)
+    for name in ("pairs.history", "wall_contacts.history"):
+        history = state[name]
+        assert history.shape[1] == NHIST
+        outputs = np.random.default_rng(0).random((len(history), 6))
+        earlier[name] = np.concatenate([history[:, :FN_APPLIED + 1], outputs, history[:, FN_APPLIED + 1:]], axis=1)
+    runs_from = []
+    for saved in (state, earlier):
+        sim = parse_scenario(json.loads(text)).build()
+        sim.load_state(saved)
+        sim.run(500)
+        runs_from.append(sim)
+    assert np.array_equal(runs_from[0].particles.position, runs_from[1].particles.position)
+    assert np.array_equal(runs_from[0].pairs.history, runs_from[1].pairs.history)

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from graindem.cli import main
-from graindem.observers import Observer
+from graindem.observers import ContactCsv, Observer
+from graindem.particles import Particles
 from graindem.plot import read_series
 from graindem.runner import run_scenario
 from graindem.scenario import parse_scenario
@@ -155,3 +156,51 @@ def test_interval_trigger_fires_once_per_interval_of_simulated_time(tmp_path):
     times = np.unique(read_series(tmp_path / "particles.csv")["time"])
     assert len(times) == 8  # t = 0 and once in each of the 7 full intervals of 0.004 s up to 0.03 s
     assert np.all(np.diff(np.floor(times / 0.004)) == 1)
+
+
+def test_steps_without_a_contact_report_move_the_particles_the_same(tmp_path):
+    """run() records what each contact did only in the steps after which an output reads it (and its last):
+    the particles move bit for bit as in steps that all record, and contacts.csv holds the same rows."""
+    scenario = parse_scenario(_box({"every": 500}, duration=0.03))
+    recording, run = scenario.build(), scenario.build()
+    written = ContactCsv(tmp_path / "every-step.csv", every=500)
+    written.maybe_fire(recording)
+    for _ in range(4900):
+        recording.step()
+        written.maybe_fire(recording)
+    written.close()
+    read = ContactCsv(tmp_path / "when-read.csv", every=500)
+    run.run(4900, [read])
+    read.close()
+    for name in ("position", "velocity", "omega"):
+        assert np.array_equal(getattr(recording.particles, name), getattr(run.particles, name)), name
+    rows = read_series(tmp_path / "when-read.csv")
+    assert len(rows["step"]) > 10 and set(np.unique(rows["step"])) >= {3000, 4500}
+    assert (tmp_path / "every-step.csv").read_bytes() == (tmp_path / "when-read.csv").read_bytes()
+    run.step(record=False)
+    with pytest.raises(RuntimeError, match="not recorded"):
+        run.contacts()
+
+
+@pytest.mark.parametrize("trigger", [{"every": 7}, {"interval": 7.3e-5}])
+def test_an_observer_knows_before_a_step_whether_it_fires_after_it(trigger):
+    sim = parse_scenario(_box({"every": 1000}, duration=0.03)).build()
+    watch = Observer(**trigger)
+    fired = 0
+    for _ in range(300):
+        expected = watch.due_after_next_step(sim)
+        sim.step(record=False)
+        assert watch.due(sim) == expected
+        fired += expected
+    assert 20 < fired < 300
+
+
+def test_adding_particles_keeps_the_contacts_of_the_last_step():
+    sim = parse_scenario(_box({"every": 1000}, duration=0.03)).build()
+    sim.run(4500)
+    before = sim.contacts()
+    assert len(before["i"]) > 5
+    sim.add_particles(Particles.create([[0.05, 0.05, 0.05]], R, density=2500.0))
+    after = sim.contacts()
+    for key, value in before.items():
+        assert np.array_equal(value, after[key]), key

@@ -40,6 +40,20 @@ WALL_WORK = 5  # work done on the particles by moving walls, driven particles an
 STORED = 6  # elastic energy in the contacts at this step (with adhesion's, negative, potential)
 NENERGY = 7
 
+# columns of the contact report: what each acting contact did in a step, for outputs alone. The loops write it
+# only when asked (``record``): in the steps after which an output reads it, not in every step.
+OVERLAP = 0  # h at t_n [m]
+FN_ELASTIC = 1  # point value k_n h [N] (0 while the bodies are apart at t_n)
+FN_DAMPING = 2  # point value c_n hdot [N] (0 while the bodies are apart at t_n)
+FORCE = 3  # 3 columns: the force applied on i in the step [N] (cell average)
+NREPORT = 6
+
+# columns of a contact loop's guard array, one row per chunk
+WORST = 0  # the largest h / min(R_i, R_j) [-]
+WORST_ROW = 1  # the contact holding it (-1: none)
+CROSSED_ROW = 2  # the first contact marked CROSSED (-1: none)
+NGUARD = 3
+
 # per-contact state, one byte per candidate contact
 IDLE = 0  # no force this step (its history is clear)
 ACTING = 1  # the contact acts in this step
@@ -150,9 +164,9 @@ def rolling_work(index, w, t_total, inv_inertia, material, wall_material, wall_o
 def _store_chunk(guard, energy, c, worst, worst_row, crossed_row, e_normal, e_tangential, e_friction,
                  e_rolling, e_adhesion, e_wall, e_stored):
     """What chunk c of a contact loop found: its guard row and its energy sums."""
-    guard[c, 0] = worst
-    guard[c, 1] = worst_row
-    guard[c, 2] = crossed_row
+    guard[c, WORST] = worst
+    guard[c, WORST_ROW] = worst_row
+    guard[c, CROSSED_ROW] = crossed_row
     energy[c, DISSIPATED_NORMAL] = e_normal
     energy[c, DISSIPATED_TANGENTIAL] = e_tangential
     energy[c, DISSIPATED_FRICTION] = e_friction
@@ -171,6 +185,16 @@ def chunk_buffer(pool, first, c):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _write_report(report, p, h, fn_elastic, fn_damping, f):
+    """Row p of the contact report (:data:`NREPORT`)."""
+    report[p, OVERLAP] = h
+    report[p, FN_ELASTIC] = fn_elastic
+    report[p, FN_DAMPING] = fn_damping
+    for k in range(3):
+        report[p, FORCE + k] = f[k]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _add(buf, t_buf, i, f, lever, nxf, sign):
     for k in range(3):
         buf[i, k] += sign * f[k]
@@ -183,7 +207,8 @@ def _add(buf, t_buf, i, f, lever, nxf, sign):
 @njit(cache=True, error_model="numpy", parallel=True, fastmath=CONTACT_MATH)
 def pair_forces(
     pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, table, hist, state, correct_timing,
-    dt, reach, adhesion_range, spin, bounds, f_pool, t_pool, first, guard, energy, period, shear, live,
+    dt, reach, adhesion_range, spin, bounds, f_pool, t_pool, first, guard, energy, period, shear, live, report,
+    record,
 ):
     """Contact forces of the candidate pairs, added to the per-chunk buffers.
 
@@ -195,14 +220,15 @@ def pair_forces(
     tangential dashpot exists). Chunk c of C takes pairs bounds[c] to bounds[c + 1] (:func:`balanced_bounds`)
     and writes the force and torque buffers of slot (first + c) % (C + 1) of f_pool, t_pool (C + 1, n, 3),
     which it first clears (:func:`chunk_buffer`; the slot left out holds the previous step's total, which the
-    law reads as f_prev, t_prev). guard (C, 3) receives
-    per chunk the largest h / min(R_i, R_j), the pair holding it and the first pair marked CROSSED (-1);
+    law reads as f_prev, t_prev). guard (C, NGUARD) receives
+    per chunk the largest h / min(R_i, R_j), the pair holding it, and the first pair marked CROSSED (-1);
     energy (C, NENERGY) the chunk's energy sums; period (3,): box lengths of periodic axes [m] (0 elsewhere),
     along which the separation is the one to the nearest image; shear (2,): Lees-Edwards offset [m] and
     velocity [m/s] along x of the images one period up along y (zeros without shear). A contact with such
     an image is driven by the moving boundary: its work, k shear[1] F_x dt, is booked as WALL_WORK, as is the
     work of a fixed particle (zero inverse mass) that moves or turns, f . v_c dt with v_c its contact point's
-    velocity. live (P,) uint32 is work space: the pairs each chunk hands to the law.
+    velocity. live (P,) uint32 is work space: the pairs each chunk hands to the law. With ``record``, each
+    acting pair's row of report (P, NREPORT) receives what it did (a report of no rows will do without).
     """
     n_chunks = f_pool.shape[0] - 1
     tau = 0.5 * dt
@@ -274,7 +300,7 @@ def pair_forces(
                 ), boundary)
                 accel_n = dot(sub(scale(load(f_prev, i), inv_mass[i]), scale(load(f_prev, j), inv_mass[j])), n)
             prm = table[material[i], material[j]]
-            f, crossed, acting, dn, dtan, dfr, dadh, stored = contact_force(
+            f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
                 h, n, vd, vs, accel_n, inv_sum, radius[i], radius[j], prm, hist[p], correct_timing, dt
             )
             e_friction += dfr
@@ -292,6 +318,8 @@ def pair_forces(
                 e_shear -= dot(f, _point_velocity(v, w, i, li, n)) * dt
             elif inv_mass[j] == 0.0:
                 e_shear += dot(f, _point_velocity(v, w, j, -lj, n)) * dt
+            if record:
+                _write_report(report, p, h, fn_elastic, fn_damping, f)
             nxf = cross(n, f)
             _add(buf, tbuf, i, f, li, nxf, 1.0)
             _add(buf, tbuf, j, f, lj, nxf, -1.0)
@@ -312,15 +340,15 @@ def pair_forces(
             if h > worst * r_min:
                 worst = h / r_min
                 worst_p = p
-        _store_chunk(guard, energy, c, worst, worst_p, crossed_p, e_normal, e_tangential, e_friction, e_rolling,
-                     e_adhesion, e_shear, e_stored)
+        _store_chunk(guard, energy, c, worst, worst_p, crossed_p, e_normal, e_tangential, e_friction,
+                     e_rolling, e_adhesion, e_shear, e_stored)
 
 
 @njit(cache=True, error_model="numpy", parallel=True, fastmath=CONTACT_MATH)
 def wall_forces(
     wall_pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, wall_point, wall_normal,
     wall_shape, wall_size, wall_edge, wall_velocity, wall_omega, wall_centre, wall_material, table, hist, state,
-    correct_timing, dt, reach, adhesion_range, spin, f_pool, t_pool, first, guard, energy,
+    correct_timing, dt, reach, adhesion_range, spin, f_pool, t_pool, first, guard, energy, report, record,
 ):
     """Particle-wall contacts for the candidates of the wall list, added to the buffers that
     :func:`pair_forces` has written (chunk c takes the c-th of C equal parts of the list, and the buffers of
@@ -330,8 +358,9 @@ def wall_forces(
     :func:`graindem._kernels.surfaces.wall_gap`. The wall is a body of infinite radius and mass: m_eff = m_i,
     lever arm on the particle only, and the wall's surface velocity at the contact point,
     ``wall_velocity + wall_omega x (x_c - wall_centre)``, enters the relative one. A particle whose centre
-    is behind the wall is marked CROSSED. reach and adhesion_range are those of :func:`pair_forces`;
-    guard (C, 3) and energy (C, NENERGY) receive per chunk what they do there, for these contacts.
+    is behind the wall is marked CROSSED. reach, adhesion_range, report and record are those of
+    :func:`pair_forces`; guard (C, NGUARD) and energy (C, NENERGY) receive per chunk what they do there, for
+    these contacts.
     """
     n_chunks = f_pool.shape[0] - 1
     n_rows = wall_pairs.shape[0]
@@ -373,7 +402,7 @@ def wall_forces(
                 vd = sub(_predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, i, li, nk, spin),
                          vwall)
                 accel_n = inv_mass[i] * dot(load(f_prev, i), nk)
-            f, crossed, acting, dn, dtan, dfr, dadh, stored = contact_force(
+            f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
                 h, nk, vd, vs, accel_n, inv_mass[i], radius[i], 0.0, prm, hist[q], correct_timing, dt,
             )
             e_friction += dfr
@@ -385,6 +414,8 @@ def wall_forces(
             e_tangential += dtan
             e_stored += stored
             e_wall += dot(f, vwall) * dt
+            if record:
+                _write_report(report, q, h, fn_elastic, fn_damping, f)
             _add(buf, tbuf, i, f, li, cross(nk, f), 1.0)
             if prm[MU_ROLL] > 0.0:
                 torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, -1 - k, nk,
@@ -402,22 +433,22 @@ def wall_forces(
             if h > worst * radius[i]:
                 worst = h / radius[i]
                 worst_q = q
-        _store_chunk(guard, energy, c, worst, worst_q, crossed_q, e_normal, e_tangential, e_friction, e_rolling,
-                     e_adhesion, e_wall, e_stored)
+        _store_chunk(guard, energy, c, worst, worst_q, crossed_q, e_normal, e_tangential, e_friction,
+                     e_rolling, e_adhesion, e_wall, e_stored)
 
 
 @njit(cache=True, error_model="numpy")
 def worst_contact(guard):
-    """(largest h / R over the chunks of a guard array (C, 3), the contact holding it, the first contact
+    """(largest h / R over the chunks of a guard array (C, NGUARD), the contact holding it, the first contact
     marked CROSSED or -1)."""
     c = 0
     crossed = -1
     for k in range(guard.shape[0]):
-        if guard[k, 0] > guard[c, 0]:
+        if guard[k, WORST] > guard[c, WORST]:
             c = k
-        if crossed < 0 and guard[k, 2] >= 0:
-            crossed = int(guard[k, 2])
-    return guard[c, 0], int(guard[c, 1]), crossed
+        if crossed < 0 and guard[k, CROSSED_ROW] >= 0:
+            crossed = int(guard[k, CROSSED_ROW])
+    return guard[c, WORST], int(guard[c, WORST_ROW]), crossed
 
 
 @njit(cache=True, error_model="numpy")

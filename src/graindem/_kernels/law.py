@@ -71,27 +71,25 @@ from .adhesion import (
 )
 from .vec3 import add, axpy, dot, scale
 
-# contact-history columns: each contact keeps its state between steps, and what it did in the last step
-# (read by outputs, guards and the energy ledger).
+# contact-history columns: what a contact carries from one step to the next (and across neighbour rebuilds),
+# read by the law, the guards and the energy ledger. What outputs alone read (the overlap, the point forces,
+# the force applied) is not kept here but in a report written only in the steps that outputs read
+# (:data:`graindem._kernels.contacts.NREPORT`): a shorter row is less memory to stream through every step.
 XI = 0  # 3 columns: accumulated tangential displacement [m]
 NORMAL = 3  # 3 columns: unit normal from j to i in the last step; rotates XI and detects crossing centres
 DEFICIT = 6  # time between t_n and first touch when that lies ahead [s]: owed to the next increment
 ACTIVE = 7  # 1.0 if the contact acted in the last step
 VIMPACT = 8  # approach speed at first touch [m/s], for diagnoses
 FN_APPLIED = 9  # normal force applied in the last step [N] (cell average); tells this contact from others
-OVERLAP = 10  # h at the last step [m]
-FN_ELASTIC = 11  # point value k_n h [N] (0 when h <= 0)
-FN_DAMPING = 12  # point value c_n hdot [N] (0 when h <= 0)
-FT = 13  # 3 columns: tangential force applied in the last step [N] (cell average)
-E_TANGENTIAL = 16  # elastic energy in the tangential spring, 1/2 k_t xi^2 at the last step [J]
-NHIST = 17
+E_TANGENTIAL = 10  # elastic energy in the tangential spring, 1/2 k_t xi^2 at the last step [J]
+NHIST = 11
 # with rolling resistance the rows are longer (a run without it does not carry these columns)
-ROLL_SPRING = 17  # 3 columns: the EPSD rolling spring's torque on i [N m]
-ROLL_APPLIED = 20  # 3 columns: the rolling-resistance torque applied on i in the last step [N m]
-E_ROLLING = 23  # elastic energy in the EPSD rolling spring at the last step [J]
-NHIST_ROLLING = 24
+ROLL_SPRING = 11  # 3 columns: the EPSD rolling spring's torque on i [N m]
+ROLL_APPLIED = 14  # 3 columns: the rolling-resistance torque applied on i in the last step [N m]
+E_ROLLING = 17  # elastic energy in the EPSD rolling spring at the last step [J]
+NHIST_ROLLING = 18
 # columns that change sign when i and j swap (vectors on i, or of i relative to j); the others are symmetric
-ODD_COLUMNS = (XI, XI + 1, XI + 2, NORMAL, NORMAL + 1, NORMAL + 2, FT, FT + 1, FT + 2,
+ODD_COLUMNS = (XI, XI + 1, XI + 2, NORMAL, NORMAL + 1, NORMAL + 2,
                ROLL_SPRING, ROLL_SPRING + 1, ROLL_SPRING + 2, ROLL_APPLIED, ROLL_APPLIED + 1, ROLL_APPLIED + 2)
 
 # Fast-math flags for the contact loops, only those that keep IEEE semantics for every finite value:
@@ -140,10 +138,11 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     Returns
     -------
     (force on i (tuple) [N], True if the centres crossed since the last step, True if the contact acts in
-    this step, and for the energy ledger [J]: energy dissipated in this step by the normal dashpot, the
+    this step, for the energy ledger [J]: energy dissipated in this step by the normal dashpot, the
     tangential dashpot, friction slip and broken adhesion, and the elastic energy stored at t_n (with
-    adhesion's potential, which is negative)). What the contact did is also left in its history row
-    (OVERLAP, FN_ELASTIC, FN_DAMPING, FN_APPLIED, FT, NORMAL).
+    adhesion's potential, which is negative), and for outputs the point values at t_n of the elastic and
+    the damping normal force [N], zero while the bodies are apart at t_n). The history row keeps what the
+    next step needs (FN_APPLIED, NORMAL, the spring).
     """
     zero = (0.0, 0.0, 0.0)
     was_active = hist[ACTIVE] > 0.5
@@ -167,7 +166,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
         released, broken = 0.0, 0.0
         if was_active:
             released, broken = open_contact(hist, prm, r_i, r_j)
-        return zero, False, False, 0.0, 0.0, released, broken, 0.0
+        return zero, False, False, 0.0, 0.0, released, broken, 0.0, 0.0, 0.0
 
     weight = b - a
     h_mid = h + hdot_pred * dt * 0.5 * (a + b)
@@ -284,14 +283,9 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
         hist[VIMPACT] = hdot_pred
     hist[ACTIVE] = 1.0
     hist[FN_APPLIED] = weight * fn
-    hist[OVERLAP] = h
-    hist[FN_ELASTIC] = fn_elastic
-    hist[FN_DAMPING] = fn_damping
-    hist[FT] = weight * ft[0]
-    hist[FT + 1] = weight * ft[1]
-    hist[FT + 2] = weight * ft[2]
     force = scale(axpy(fn, n, ft), weight)
-    return force, crossed, True, dissipated_normal, dissipated_tangential, dissipated_friction, 0.0, stored
+    return (force, crossed, True, dissipated_normal, dissipated_tangential, dissipated_friction, 0.0, stored,
+            fn_elastic, fn_damping)
 
 
 # Not inlined, nor jkr_end_overlap, cohesion_terms and the rolling resistance of the contact loops: the code
