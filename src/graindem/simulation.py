@@ -49,7 +49,7 @@ from ._kernels.contacts import (
 )
 from ._kernels.history import active_rows, carry_rows
 from ._kernels.integrate import drift, kick, total_forces
-from ._kernels.law import ACTIVE, NHIST, NHIST_ROLLING, NORMAL, ODD_COLUMNS, VIMPACT
+from ._kernels.law import NHIST, NHIST_ROLLING, NORMAL, ODD_COLUMNS, VIMPACT
 from .contact import ContactLaw, HertzMindlinContact
 from .contact.table import ALPHA, E_STAR, GAMMA_T, HERTZ_MINDLIN, LAW, MU_ROLL, WORK_OF_ADHESION
 from .errors import InputError, NonFiniteStateError, UnphysicalContactError, UnstableError
@@ -231,31 +231,35 @@ def _resolve_threads(threads: int | None) -> int:
     return threads
 
 
-# Checkpoints written before the output columns left the history (rows of 17 columns, 24 with rolling
-# resistance) held the overlap, the two point forces and the tangential force (columns 10-15) between
-# FN_APPLIED and E_TANGENTIAL: the columns of such a row that the history keeps, in its order.
-_EARLIER_HISTORY = {17: [*range(10), 16], 24: [*range(10), *range(16, 24)]}
+# Checkpoints written before the history kept only what the next step reads had rows of 17 columns (24 with
+# rolling resistance): an ACTIVE flag (column 7, now the state alone) and the overlap, the two point forces
+# and the tangential force (columns 10-15, now the report). The columns of such a row that the history keeps,
+# in its order, by the width of the current rows.
+_EARLIER_HISTORY = {NHIST: (17, [*range(7), 8, 9, 16]), NHIST_ROLLING: (24, [*range(7), 8, 9, *range(16, 24)])}
 
 
-def _history_columns(history: NDArray[np.float64]) -> NDArray[np.float64]:
-    """A copy of a checkpoint's history in the columns of :mod:`graindem._kernels.law`."""
-    columns = _EARLIER_HISTORY.get(history.shape[1])
-    return history[:, columns] if columns is not None else history.copy()
+def _history_columns(history: NDArray[np.float64], width: int) -> NDArray[np.float64]:
+    """A copy of a checkpoint's history in the columns of :mod:`graindem._kernels.law`, rows of ``width``."""
+    if history.shape[1] == width:
+        return history.copy()
+    earlier, columns = _EARLIER_HISTORY[width]
+    if history.shape[1] != earlier:
+        raise InputError(f"its contact histories have {history.shape[1]} columns, this graindem reads {width} "
+                         f"(or {earlier} of earlier versions): restart with the graindem that wrote it",
+                         key="--restart")
+    return history[:, columns]
 
 
 class _ContactArrays:
     """Candidate contacts (rows (i, j), j = -1 - k for wall k) with their history and state; remapped by
     contact key when the neighbour list is rebuilt. ``live`` is the pair loop's work space
     (:func:`graindem._kernels.contacts.pair_forces`), ``report`` what each contact did in the last step that
-    recorded it (:meth:`reporting`), for outputs. Without a ``state``, each contact's comes from its history
-    (ACTING if active, else IDLE)."""
+    recorded it (:meth:`reporting`), for outputs."""
 
-    def __init__(self, index: NDArray[np.int64], history: NDArray[np.float64],
-                 state: NDArray[np.int8] | None = None):
+    def __init__(self, index: NDArray[np.int64], history: NDArray[np.float64], state: NDArray[np.int8]):
         self.index = index
         self.history = history
-        # acting in the last step <=> history active; the kernels keep both in step
-        self.state = np.where(history[:, ACTIVE] > 0.5, ACTING, IDLE).astype(np.int8) if state is None else state
+        self.state = state
         self.live = np.empty(len(index), np.uint32)
         self.report = np.empty((0, NREPORT))
 
@@ -269,14 +273,14 @@ class _ContactArrays:
     def keep_acting(self, threads: int) -> None:
         """Drop the rows of the contacts that do not act (a rebuild carries only the others over), so that
         the old and the new history do not both exist in full (the peak memory of a rebuild)."""
-        self.index, self.history = active_rows(self.index, self.history, threads)
+        self.index, self.history = active_rows(self.index, self.history, self.state, threads)
         self.state = np.full(len(self.index), ACTING, np.int8)
         self.live = np.empty(len(self.index), np.uint32)
 
     def remapped(self, index: NDArray[np.int64], n: int, threads: int) -> _ContactArrays:
         """The contacts ``index`` (sorted by key, ``n`` above every particle and wall index), with the
         histories of those that act carried over."""
-        return _ContactArrays(index, *carry_rows(self.index, self.history, index, n, threads))
+        return _ContactArrays(index, *carry_rows(self.index, self.history, self.state, index, n, threads))
 
     def renumbered(self, new_index: NDArray[np.int64], n: int) -> _ContactArrays:
         """The same contacts after the particles were renumbered (particle k is now ``new_index[k]``),
@@ -292,9 +296,7 @@ class _ContactArrays:
         history[np.ix_(swap, odd)] *= -1.0
         index = np.stack([np.where(swap, j, i), np.where(swap, i, j)], axis=1)
         rows = np.argsort(pair_keys(index, n), kind="stable")
-        renumbered = _ContactArrays(index[rows], history[rows])
-        renumbered.state[:] = self.state[rows]
-        return renumbered
+        return _ContactArrays(index[rows], history[rows], self.state[rows])
 
 
 class Simulation:
@@ -461,8 +463,8 @@ class Simulation:
         self._reordered_at = -1  # step of the last renumbering (-1: none yet)
         # rows with the rolling columns only where some pair has rolling resistance
         width = NHIST_ROLLING if self._rolling else NHIST
-        self.pairs = _ContactArrays(np.zeros((0, 2), np.int64), np.zeros((0, width)))
-        self.wall_contacts = _ContactArrays(np.zeros((0, 2), np.int64), np.zeros((0, width)))
+        self.pairs = _ContactArrays(np.zeros((0, 2), np.int64), np.zeros((0, width)), np.zeros(0, np.int8))
+        self.wall_contacts = _ContactArrays(np.zeros((0, 2), np.int64), np.zeros((0, width)), np.zeros(0, np.int8))
         self._reach = 0.0
         if not (self._wall_displacement or self._turning.any()):
             self._closing = self._closing_speed()
@@ -1012,14 +1014,14 @@ class Simulation:
         self._reordered_at = int(state.get("reordered_at", -1))
         self.inv_mass = p.inverse_mass
         self.inv_inertia = p.inverse_inertia
-        self.pairs = _ContactArrays(state["pairs.index"].copy(), _history_columns(state["pairs.history"]))
-        self.wall_contacts = _ContactArrays(state["wall_contacts.index"].copy(),
-                                            _history_columns(state["wall_contacts.history"]))
+        width = NHIST_ROLLING if self._rolling else NHIST
+        self.pairs, self.wall_contacts = (
+            _ContactArrays(state[f"{name}.index"].copy(), _history_columns(state[f"{name}.history"], width),
+                           state[f"{name}.state"].astype(np.int8))
+            for name in ("pairs", "wall_contacts"))
         # what the contacts did is recorded again in the next step
         self._recorded_at = -1
         self._held_report = None
-        self.pairs.state[:] = state["pairs.state"]
-        self.wall_contacts.state[:] = state["wall_contacts.state"]
         self.neighbors.pairs = self.pairs.index
         self.neighbors.wall_pairs = self.wall_contacts.index
         self.neighbors.reference_position = state["reference_position"].copy()

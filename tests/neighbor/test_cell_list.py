@@ -5,8 +5,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from graindem._kernels.contacts import ACTING, IDLE
 from graindem._kernels.history import active_rows, carry_rows
-from graindem._kernels.law import ACTIVE, NHIST, XI
+from graindem._kernels.law import NHIST, XI
 from graindem.neighbor import VerletList, brute_force_pairs, cell_list_pairs, remap_history
 
 
@@ -92,19 +93,18 @@ def test_history_carried_by_pair_key():
     old = np.array([[0, 1], [0, 3], [2, 3], [3, 4]])
     history = np.zeros((4, NHIST))
     history[:, XI] = [1.0, 2.0, 3.0, 4.0]
-    history[:3, ACTIVE] = 1.0
+    state = np.array([ACTING, ACTING, ACTING, IDLE], np.int8)
     new = np.array([[0, 1], [1, 2], [2, 3], [3, 4]])
-    carried = remap_history(old, history, new, 5)
+    carried, carried_state = remap_history(old, history, state, new, 5)
     assert carried[:, XI].tolist() == [1.0, 0.0, 3.0, 0.0]
-    assert carried[:, ACTIVE].tolist() == [1.0, 0.0, 1.0, 0.0]
+    assert carried_state.tolist() == [ACTING, IDLE, ACTING, IDLE]
 
 
 def test_wall_pairs_share_the_key_space():
     old = np.array([[0, -1], [0, -2], [1, -1]])
     history = np.zeros((3, NHIST))
-    history[:, ACTIVE] = 1.0
     history[:, XI] = [1.0, 2.0, 3.0]
-    carried = remap_history(old, history, np.array([[0, -2], [1, -1], [1, -2]]), 3)
+    carried, _ = remap_history(old, history, np.full(3, ACTING, np.int8), np.array([[0, -2], [1, -1], [1, -2]]), 3)
     assert carried[:, XI].tolist() == [2.0, 3.0, 0.0]
 
 
@@ -144,11 +144,11 @@ def test_histories_carried_in_chunks_as_in_one(chunks):
     old = every[np.sort(rng.choice(len(every), 400, replace=False))]
     new = every[np.sort(rng.choice(len(every), 300, replace=False))]
     history = rng.random((len(old), NHIST))
-    history[:, ACTIVE] = rng.random(len(old)) < 0.5
-    one_history, one_state = carry_rows(old, history, new, n, 1)
-    history_c, state_c = carry_rows(old, history, new, n, chunks)
+    state = np.where(rng.random(len(old)) < 0.5, ACTING, IDLE).astype(np.int8)
+    one_history, one_state = carry_rows(old, history, state, new, n, 1)
+    history_c, state_c = carry_rows(old, history, state, new, n, chunks)
     assert np.array_equal(one_history, history_c) and np.array_equal(one_state, state_c)
-    assert one_state.sum() > 0 and np.array_equal(one_state, one_history[:, ACTIVE] != 0.0)
-    for a, b in zip(active_rows(old, history, 1), active_rows(old, history, chunks), strict=True):
+    assert one_state.sum() > 0 and np.all(one_history[one_state == IDLE] == 0.0)
+    for a, b in zip(active_rows(old, history, state, 1), active_rows(old, history, state, chunks), strict=True):
         assert np.array_equal(a, b)
-    assert np.array_equal(active_rows(old, history, chunks)[0], old[history[:, ACTIVE] != 0.0])
+    assert np.array_equal(active_rows(old, history, state, chunks)[0], old[state != IDLE])

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from graindem import parse_scenario
-from graindem._kernels.law import FN_APPLIED, NHIST
+from graindem._kernels.law import DEFICIT, FN_APPLIED, NHIST
 from graindem.cli import main
 from graindem.io import read_checkpoint
 
@@ -103,15 +103,20 @@ def test_checkpoint_every_is_required():
 
 
 def test_a_checkpoint_with_the_earlier_history_rows_continues_the_same(runs):
-    """Checkpoints written before the output columns left the history (six more columns after FN_APPLIED)
-    load into the current layout: the run from them is the run from the current checkpoint."""
+    """Checkpoints written before the history kept only what the next step reads (an ACTIVE column after
+    DEFICIT, six output columns after FN_APPLIED) load into the current layout: the run from them is the run
+    from the current checkpoint."""
     text, state = read_checkpoint(runs / "full" / "checkpoint-000010000.npz")
     earlier = dict(state)
-    for name in ("pairs.history", "wall_contacts.history"):
-        history = state[name]
+    for name in ("pairs", "wall_contacts"):
+        history = state[f"{name}.history"]
         assert history.shape[1] == NHIST
+        active = (state[f"{name}.state"] != 0).astype(float)[:, None]
         outputs = np.random.default_rng(0).random((len(history), 6))
-        earlier[name] = np.concatenate([history[:, :FN_APPLIED + 1], outputs, history[:, FN_APPLIED + 1:]], axis=1)
+        earlier[f"{name}.history"] = np.concatenate(
+            [history[:, :DEFICIT + 1], active, history[:, DEFICIT + 1:FN_APPLIED + 1], outputs,
+             history[:, FN_APPLIED + 1:]], axis=1)
+        assert earlier[f"{name}.history"].shape[1] == 17
     runs_from = []
     for saved in (state, earlier):
         sim = parse_scenario(json.loads(text)).build()

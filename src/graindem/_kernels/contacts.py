@@ -301,7 +301,8 @@ def pair_forces(
                 accel_n = dot(sub(scale(load(f_prev, i), inv_mass[i]), scale(load(f_prev, j), inv_mass[j])), n)
             prm = table[material[i], material[j]]
             f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
-                h, n, vd, vs, accel_n, inv_sum, radius[i], radius[j], prm, hist[p], correct_timing, dt
+                h, n, vd, vs, accel_n, inv_sum, radius[i], radius[j], prm, hist[p], state[p] != IDLE, correct_timing,
+                dt,
             )
             e_friction += dfr
             e_adhesion += dadh
@@ -403,7 +404,8 @@ def wall_forces(
                          vwall)
                 accel_n = inv_mass[i] * dot(load(f_prev, i), nk)
             f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
-                h, nk, vd, vs, accel_n, inv_mass[i], radius[i], 0.0, prm, hist[q], correct_timing, dt,
+                h, nk, vd, vs, accel_n, inv_mass[i], radius[i], 0.0, prm, hist[q], state[q] != IDLE, correct_timing,
+                dt,
             )
             e_friction += dfr
             e_adhesion += dadh

@@ -10,7 +10,6 @@ import numpy as np
 from numba import njit, prange
 
 from .contacts import ACTING, IDLE
-from .law import ACTIVE
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -30,8 +29,8 @@ def contact_keys(index, n):
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def active_rows(index, history, n_chunks):
-    """(index, history) of the contacts whose history is active, in their order: what a rebuild carries
+def active_rows(index, history, state, n_chunks):
+    """(index, history) of the contacts whose state is not IDLE, in their order: what a rebuild carries
     over, so that the old and the new history never exist in full at once. ``n_chunks`` contiguous ranges
     are counted and then copied in parallel."""
     n_rows = index.shape[0]
@@ -39,7 +38,7 @@ def active_rows(index, history, n_chunks):
     for c in prange(n_chunks):
         count = 0
         for row in range(c * n_rows // n_chunks, (c + 1) * n_rows // n_chunks):
-            count += history[row, ACTIVE] != 0.0
+            count += state[row] != IDLE
         kept[c + 1] = count
     for c in range(n_chunks):
         kept[c + 1] += kept[c]
@@ -48,7 +47,7 @@ def active_rows(index, history, n_chunks):
     for c in prange(n_chunks):
         out = kept[c]
         for row in range(c * n_rows // n_chunks, (c + 1) * n_rows // n_chunks):
-            if history[row, ACTIVE] != 0.0:
+            if state[row] != IDLE:
                 kept_index[out, 0] = index[row, 0]
                 kept_index[out, 1] = index[row, 1]
                 for k in range(history.shape[1]):
@@ -72,11 +71,11 @@ def _first_not_below(index, key, n):
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def carry_rows(old_index, old_history, new_index, n, n_chunks):
-    """(history, state) of the contacts ``new_index``: each active row of ``old_history`` copied to the row
-    of the same contact and marked ACTING, every other row zero and IDLE (a new candidate cannot be
-    touching: it was farther apart than the skin). Both lists are sorted by key, ``n`` is above every
-    particle and wall index. The rows are written once, without zeroing the array first; ``n_chunks``
+def carry_rows(old_index, old_history, old_state, new_index, n, n_chunks):
+    """(history, state) of the contacts ``new_index``: each row of ``old_history`` whose ``old_state`` is not
+    IDLE copied to the row of the same contact and marked ACTING, every other row zero and IDLE (a new
+    candidate cannot be touching: it was farther apart than the skin). Both lists are sorted by key, ``n``
+    is above every particle and wall index. The rows are written once, without zeroing the array first; ``n_chunks``
     contiguous ranges of the new list are merged in parallel, each from the old row a binary search finds."""
     width = old_history.shape[1]
     n_new = new_index.shape[0]
@@ -98,7 +97,7 @@ def carry_rows(old_index, old_history, new_index, n, n_chunks):
                 a += 1
                 if a < n_old:
                     old_key = contact_key(old_index[a, 0], old_index[a, 1], n)
-            if a < n_old and old_key == key and old_history[a, ACTIVE] != 0.0:
+            if a < n_old and old_key == key and old_state[a] != IDLE:
                 for k in range(width):
                     history[b, k] = old_history[a, k]
                 state[b] = ACTING

@@ -72,22 +72,22 @@ from .adhesion import (
 from .vec3 import add, axpy, dot, scale
 
 # contact-history columns: what a contact carries from one step to the next (and across neighbour rebuilds),
-# read by the law, the guards and the energy ledger. What outputs alone read (the overlap, the point forces,
-# the force applied) is not kept here but in a report written only in the steps that outputs read
+# read by the law, the guards and the energy ledger. Whether it acted in the last step is its state (one byte,
+# :data:`graindem._kernels.contacts.IDLE`), and what outputs alone read (the overlap, the point forces, the
+# force applied) is in a report written only in the steps that outputs read
 # (:data:`graindem._kernels.contacts.NREPORT`): a shorter row is less memory to stream through every step.
 XI = 0  # 3 columns: accumulated tangential displacement [m]
 NORMAL = 3  # 3 columns: unit normal from j to i in the last step; rotates XI and detects crossing centres
 DEFICIT = 6  # time between t_n and first touch when that lies ahead [s]: owed to the next increment
-ACTIVE = 7  # 1.0 if the contact acted in the last step
-VIMPACT = 8  # approach speed at first touch [m/s], for diagnoses
-FN_APPLIED = 9  # normal force applied in the last step [N] (cell average); tells this contact from others
-E_TANGENTIAL = 10  # elastic energy in the tangential spring, 1/2 k_t xi^2 at the last step [J]
-NHIST = 11
+VIMPACT = 7  # approach speed at first touch [m/s], for diagnoses
+FN_APPLIED = 8  # normal force applied in the last step [N] (cell average); tells this contact from others
+E_TANGENTIAL = 9  # elastic energy in the tangential spring, 1/2 k_t xi^2 at the last step [J]
+NHIST = 10
 # with rolling resistance the rows are longer (a run without it does not carry these columns)
-ROLL_SPRING = 11  # 3 columns: the EPSD rolling spring's torque on i [N m]
-ROLL_APPLIED = 14  # 3 columns: the rolling-resistance torque applied on i in the last step [N m]
-E_ROLLING = 17  # elastic energy in the EPSD rolling spring at the last step [J]
-NHIST_ROLLING = 18
+ROLL_SPRING = 10  # 3 columns: the EPSD rolling spring's torque on i [N m]
+ROLL_APPLIED = 13  # 3 columns: the rolling-resistance torque applied on i in the last step [N m]
+E_ROLLING = 16  # elastic energy in the EPSD rolling spring at the last step [J]
+NHIST_ROLLING = 17
 # columns that change sign when i and j swap (vectors on i, or of i relative to j); the others are symmetric
 ODD_COLUMNS = (XI, XI + 1, XI + 2, NORMAL, NORMAL + 1, NORMAL + 2,
                ROLL_SPRING, ROLL_SPRING + 1, ROLL_SPRING + 2, ROLL_APPLIED, ROLL_APPLIED + 1, ROLL_APPLIED + 2)
@@ -117,7 +117,7 @@ def into_tangent_plane(u, n):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist, correct_timing, dt):
+def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist, was_active, correct_timing, dt):
     """Force of one contact in this step, updating its history row in place.
 
     Parameters
@@ -132,6 +132,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     r_i, r_j : radii [m]; r_j = 0 for a plane
     prm : the pair's row of the parameter table (:mod:`graindem.contact.table`)
     hist : the contact's history row (length NHIST)
+    was_active : the contact acted in the last step (its state is not IDLE)
     correct_timing : treat first touch and separation inside a step (module docstring)
     dt : time step [s]
 
@@ -145,7 +146,6 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     next step needs (FN_APPLIED, NORMAL, the spring).
     """
     zero = (0.0, 0.0, 0.0)
-    was_active = hist[ACTIVE] > 0.5
     jkr = prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0
     # a formed JKR contact ends at delta_c < 0, every other contact at h = 0: ``gap`` is the way to that end
     threshold = jkr_end_overlap(r_i, r_j, prm) if jkr and was_active else 0.0
@@ -281,7 +281,6 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     hist[DEFICIT] = max(0.0, a) * dt if not was_active else 0.0
     if not was_active:
         hist[VIMPACT] = hdot_pred
-    hist[ACTIVE] = 1.0
     hist[FN_APPLIED] = weight * fn
     force = scale(axpy(fn, n, ft), weight)
     return (force, crossed, True, dissipated_normal, dissipated_tangential, dissipated_friction, 0.0, stored,
@@ -430,13 +429,14 @@ def epsd_torque(hist, w_half, w_pred, n, fn, mu_r, r_roll, k_n, i_r, eta, dt):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def open_contact(hist, prm, r_i, r_j):
-    """Forget a contact that has opened (r_j = 0: a plane). Returns the energy it takes with it [J]: what
-    its tangential spring still held (with tension allowed the normal force, and so the Coulomb limit, is
-    not zero at separation; the ledger books it as dissipated by friction, as what an EPSD rolling spring
-    still held), and a JKR contact's work of separation (booked as dissipated by broken adhesion)."""
+    """Forget a contact that acted in the last step and has now opened (r_j = 0: a plane). Returns the energy
+    it takes with it [J]: what its tangential spring still held (with tension allowed the normal force, and so
+    the Coulomb limit, is not zero at separation; the ledger books it as dissipated by friction, as what an
+    EPSD rolling spring still held), and a JKR contact's work of separation (booked as dissipated by broken
+    adhesion)."""
     released = hist[E_TANGENTIAL] + (hist[E_ROLLING] if hist.shape[0] > E_ROLLING else 0.0)
     broken = 0.0
-    if prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0 and hist[ACTIVE] > 0.5:
+    if prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0:
         broken = jkr_separation_work(effective_radius(r_i, r_j), prm[E_STAR], prm[WORK_OF_ADHESION])
     clear_history(hist)
     return released, broken

@@ -20,11 +20,13 @@ def pair_keys(pairs: NDArray[np.int64], n: int) -> NDArray[np.int64]:
 
 
 def remap_history(
-    old_pairs: NDArray[np.int64], old_history: NDArray[np.float64], new_pairs: NDArray[np.int64], n: int
-) -> NDArray[np.float64]:
-    """History rows for ``new_pairs``: carried over by key where the contact was listed and active before,
-    zero for the others (a new candidate cannot be touching: it was farther apart than the skin)."""
-    return carry_rows(old_pairs, old_history, new_pairs, n, 1)[0]
+    old_pairs: NDArray[np.int64], old_history: NDArray[np.float64], old_state: NDArray[np.int8],
+    new_pairs: NDArray[np.int64], n: int
+) -> tuple[NDArray[np.float64], NDArray[np.int8]]:
+    """(history, state) for ``new_pairs``: rows carried over by key where the contact was listed and acting
+    before (``old_state`` not IDLE), zero and IDLE for the others (a new candidate cannot be touching: it was
+    farther apart than the skin)."""
+    return carry_rows(old_pairs, old_history, old_state, new_pairs, n, 1)
 
 
 def wall_candidates(x: NDArray[np.float64], radius: NDArray[np.float64], walls: Walls,
