@@ -1,8 +1,8 @@
 """Contact loops: geometry of each contact (paper, section III), the law, and the sums per particle.
 
-Each contact updates only its own history row (which also keeps what it did in this step, for outputs)
-and adds its force and torques to a force buffer. Contacts are processed in contiguous chunks, one per
-thread, each with its own buffer, so the loops have no write races;
+Each contact updates only its own history row and state (and, in steps that record, its row of the report
+that outputs read) and adds its force and torques to a force buffer. Contacts are processed in contiguous
+chunks, one per thread, each with its own buffer, so the loops have no write races;
 :func:`graindem._kernels.integrate.total_forces` then sums the buffers. With a fixed number of chunks
 the summation order, and so the result, is the same on every run.
 
