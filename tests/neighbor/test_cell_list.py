@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from graindem._kernels.contacts import ACTING, IDLE
@@ -61,6 +61,7 @@ def test_periodic_cell_list_equals_brute_force(config, axes, shift):
 @settings(max_examples=100, deadline=None)
 @given(st.integers(min_value=0, max_value=2**31), st.floats(min_value=0.0, max_value=1.0), st.integers(3, 9),
        st.integers(3, 9))
+@example(seed=429, offset=0.25, nx=8, ny=4)  # 12 particles: the widened cells of a sparse box kept 1 row along y
 def test_lees_edwards_cell_list_equals_brute_force(seed, offset, nx, ny):
     """A box periodic along x, y and z whose images along y slide by an offset along x: the shifted rows
     of cells against the brute force over sheared images (boxes of 3 to 9 cut-offs along x and y)."""

@@ -35,11 +35,18 @@ def cell_list_pairs(
     lowest, highest = bounding_box(x)
     lo = np.where(periodic, 0.0 if box_lo is None else box_lo, lowest)
     extent = np.where(periodic, period, highest - lo)
-    cell = 2.0 * float(radius.max()) + skin
+    cell = cutoff = 2.0 * float(radius.max()) + skin
+    # Lees-Edwards: the images across y are searched in a row of cells shifted along x, which needs three
+    # rows of cells or more along y (a row at least a cut-off high)
+    sheared = bool(shear[0] != 0.0 and periodic[1])
+    if sheared and extent[1] < 3.0 * cutoff:
+        raise ValueError(f"a sheared box needs a period along y of three cut-offs ({3.0 * cutoff:.4g} m) or more")
     while True:
         n_cells = np.maximum(1, np.floor(extent / cell)).astype(np.int64)
         # fewer than three cells along a periodic axis would list neighbour cells twice: one cell instead
         n_cells[periodic & (n_cells < 3)] = 1
+        if sheared:  # even where the cells are widened for a sparse system
+            n_cells[1] = max(n_cells[1], 3)
         if int(np.prod(n_cells)) <= MAX_CELLS_PER_PARTICLE * n:
             break
         cell *= 1.5
