@@ -153,3 +153,27 @@ def test_histories_carried_in_chunks_as_in_one(chunks):
     for a, b in zip(active_rows(old, history, state, 1), active_rows(old, history, state, chunks), strict=True):
         assert np.array_equal(a, b)
     assert np.array_equal(active_rows(old, history, state, chunks)[0], old[state != IDLE])
+
+
+def test_an_uneven_split_over_threads_searches_once(monkeypatch):
+    """The pair buffer is shared out by ranges of particles: with the dense half of a system first, a buffer
+    sized from the total pair count would overflow that half's share and repeat every search."""
+    import graindem.neighbor.cell_list as cell_list
+    from graindem.walls import Walls
+
+    rng = np.random.default_rng(5)
+    dense = rng.uniform(0.0, 0.3, (300, 3))
+    sparse = rng.uniform(0.0, 3.0, (300, 3))
+    x = np.concatenate([dense, sparse])
+    radius = np.full(len(x), 0.02)
+    searches = []
+    inner = cell_list.find_pairs
+    monkeypatch.setattr(cell_list, "find_pairs", lambda *args: searches.append(1) or inner(*args))
+    v = VerletList(skin=0.01, threads=2)
+    v.build(x, radius, Walls.create())  # the first search, without a list to size from, may run twice
+    first = len(searches)
+    for _ in range(4):
+        v.build(x, radius, Walls.create())
+    assert np.array_equal(v.pairs, brute_force_pairs(x, radius, 0.01))
+    assert (v.pairs[:, 0] < 300).mean() > 0.9
+    assert len(searches) - first == 4

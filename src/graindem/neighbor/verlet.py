@@ -59,11 +59,19 @@ class VerletList:
         """True once a particle has moved more than skin/2 since the last build."""
         return max_displacement_squared > (0.5 * self.skin) ** 2
 
+    def _capacity_hint(self, n: int) -> int:
+        """The pair buffer for the next search of ``n`` particles: each thread writes the pairs of its range of
+        particles into an equal share of it, so the share must hold the busiest range's, with 20 % to spare
+        (sized from the total instead, an uneven split would overflow a share and repeat every search). From
+        the last list, whose rows are sorted by i."""
+        edges = np.searchsorted(self.pairs[:, 0], np.arange(self.threads + 1) * n // self.threads)
+        return int(1.2 * self.threads * np.diff(edges).max(initial=0)) + self.threads
+
     def build(self, x: NDArray[np.float64], radius: NDArray[np.float64], walls: Walls,
               shear: NDArray[np.float64] | None = None) -> None:
         """Rebuild both lists from positions x [m], the walls and the Lees-Edwards ``shear`` (offset [m],
         velocity [m/s]; :func:`graindem.neighbor.cell_list_pairs`)."""
-        self.pairs = cell_list_pairs(x, radius, self.skin, capacity_hint=int(1.2 * self.pairs.shape[0]),
+        self.pairs = cell_list_pairs(x, radius, self.skin, capacity_hint=self._capacity_hint(len(x)),
                                      threads=self.threads, box_lo=self.box_lo, period=self.period, shear=shear)
         self.wall_pairs = wall_candidates(x, radius, walls, self.skin)
         self.reference_position = x.copy()
