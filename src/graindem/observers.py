@@ -63,7 +63,8 @@ class Observer:
         return False
 
     def due_after_next_step(self, sim) -> bool:
-        """Whether :meth:`due` will be true after the next step of ``sim`` (asking does not move the trigger)."""
+        """Whether :meth:`due` will be true after the next step of ``sim`` (asking does not move the trigger).
+        A subclass that overrides :meth:`due` and reads contacts overrides this too."""
         if self.interval is None:
             return (sim.step_count + 1) % self.every == 0
         return self._slot((sim.step_count + 1) * sim.dt, sim.dt) > self._last_slot

@@ -949,8 +949,9 @@ class Simulation:
         RuntimeError when the last step was not recorded."""
         if self._recorded_at != self.step_count:
             raise RuntimeError(
-                f"the contacts of step {self.step_count} were not recorded: call step() (it records by default), "
-                "or give run() an observer whose reads_contacts is true")
+                f"the contacts of step {self.step_count} were not recorded: run() records its last step and the "
+                "steps after which an observer whose reads_contacts is true says it fires (due_after_next_step); "
+                "step() records unless told record=False")
         if self._held_report is not None:
             return {k: v.copy() for k, v in self._held_report.items()}
         rows = [(c.index[a], c.history[a], c.report[a]) for c in (self.pairs, self.wall_contacts)
