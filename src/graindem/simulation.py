@@ -250,6 +250,10 @@ def _history_columns(history: NDArray[np.float64], width: int) -> NDArray[np.flo
     return history[:, columns]
 
 
+_NO_REPORT = np.empty((0, NREPORT))
+"""What the contact loops get for a report in the steps that do not record one (they do not write it)."""
+
+
 class _ContactArrays:
     """Candidate contacts (rows (i, j), j = -1 - k for wall k) with their history and state; remapped by
     contact key when the neighbour list is rebuilt. ``live`` is the pair loop's work space
@@ -644,19 +648,18 @@ class Simulation:
         self._slot = first = (self._slot + 1) % self._f_pool.shape[0]
         f_pool, t_pool = self._f_pool, self._t_pool
         c = self.pairs
-        no_report = np.empty((0, NREPORT))
         if self.threads > 1:
             balanced_bounds(c.state, self._bounds)
         pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
                     self.inv_inertia, p.material, self.table, c.history, c.state, correct_timing, self.dt,
                     self._reach, self._adhesion_range, self._spin, self._bounds, f_pool, t_pool, first, self._guard,
-                    self._energy, self.period, self.shear, c.live, c.reporting() if record else no_report, record)
+                    self._energy, self.period, self.shear, c.live, c.reporting() if record else _NO_REPORT, record)
         c = self.wall_contacts
         wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
                     self.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge, wl.velocity,
                     wl.omega, wl.centre, wl.material, self.table, c.history, c.state, correct_timing, self.dt,
                     self._reach, self._adhesion_range, self._spin, f_pool, t_pool, first, self._wall_guard,
-                    self._wall_energy, c.reporting() if record else no_report, record)
+                    self._wall_energy, c.reporting() if record else _NO_REPORT, record)
         total_forces(f_pool, t_pool, first, p.mass, self.inv_mass, self.gravity)
         self._last_guard = (worst_contact(self._guard), worst_contact(self._wall_guard))
         energy = (self._energy + self._wall_energy).sum(axis=0)
