@@ -11,7 +11,6 @@ and the final kinetic energy (the same bed to the chaos of the flow).
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
@@ -19,6 +18,7 @@ import numpy as np
 
 from graindem.contact import LinearContact
 from graindem.experiments import settle
+from graindem.io.atomic import atomic_write_json
 from graindem.particles import Particles
 from graindem.simulation import Simulation
 
@@ -58,7 +58,7 @@ def main() -> None:
                   f"final KE {record['final_kinetic_energy']:.4e} J", flush=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "reorder.json").write_text(json.dumps(records, indent=1))
+    atomic_write_json(out / "reorder.json", records)
 
 
 if __name__ == "__main__":

@@ -21,6 +21,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from graindem.io.atomic import atomic_write_json  # noqa: E402
+
 
 def main() -> None:
     parser = argparse.ArgumentParser()
@@ -43,7 +45,7 @@ def main() -> None:
             records.append(record)
             print(f"N={n} threads={threads}: {record['particle_steps_per_s']:.3e} particle-steps/s, "
                   f"{record['peak_memory_bytes'] / n:.0f} B/particle", flush=True)
-    (out / "scaling.json").write_text(json.dumps(records, indent=1))
+    atomic_write_json(out / "scaling.json", records)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     for threads, marker in ((1, "o"), (2, "s")):
         rs = [r for r in records if r["threads"] == threads]
