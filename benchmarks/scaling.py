@@ -21,7 +21,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from graindem.io.atomic import atomic_write_json  # noqa: E402
+from graindem.io.atomic import atomic_write_json, save_figure  # noqa: E402
 
 
 def main() -> None:
@@ -60,7 +60,7 @@ def main() -> None:
         ax.grid(alpha=0.3, which="both")
         ax.legend()
     fig.suptitle(f"settle benchmark, first {args.steps} steps", fontsize=10)
-    fig.savefig(out / "scaling.png", dpi=120)
+    save_figure(fig, out / "scaling.png")
 
 
 if __name__ == "__main__":

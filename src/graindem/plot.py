@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .errors import InputError  # noqa: E402
+from .io import save_figure  # noqa: E402
 
 __all__ = ["plot_run", "read_series"]
 
@@ -53,7 +54,7 @@ def plot_run(directory: str | Path) -> list[Path]:
     ax.set_title("energy ledger", fontsize=10)
     ax.legend(fontsize=8)
     energies = directory / "energies.png"
-    fig.savefig(energies, dpi=120)
+    save_figure(fig, energies)
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
@@ -65,7 +66,7 @@ def plot_run(directory: str | Path) -> list[Path]:
     right.set_ylabel("largest overlap / radius [-]", color="C3")
     ax.set_title("contacts", fontsize=10)
     coordination = directory / "coordination.png"
-    fig.savefig(coordination, dpi=120)
+    save_figure(fig, coordination)
     plt.close(fig)
     return [energies, coordination]
 
@@ -94,6 +95,6 @@ def plot_snapshot(position: np.ndarray, radius: np.ndarray, colour: np.ndarray, 
     ax.set_ylabel("height [m]")
     ax.set_title(title, fontsize=10)
     fig.colorbar(circles, ax=ax, label=colour_label, shrink=0.8)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)
     plt.close(fig)
     return Path(path)

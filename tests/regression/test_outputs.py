@@ -204,3 +204,26 @@ def test_adding_particles_keeps_the_contacts_of_the_last_step():
     after = sim.contacts()
     for key, value in before.items():
         assert np.array_equal(value, after[key]), key
+
+
+def test_a_figure_replaces_its_file_whole_or_not_at_all(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from graindem.io import save_figure
+
+    path = tmp_path / "figure.png"
+    path.write_bytes(b"the previous figure")
+    fig, ax = plt.subplots()
+    ax.plot([0.0, 1.0], [1.0, 0.0])
+    save_figure(fig, path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and not list(tmp_path.glob("*.tmp"))
+    # a figure that fails to render leaves the file that was there
+    before = path.read_bytes()
+    ax.set_title("$\\badcommand$")  # mathtext raises while drawing
+    with pytest.raises(ValueError):
+        save_figure(fig, path)
+    plt.close(fig)
+    assert path.read_bytes() == before and not list(tmp_path.glob("*.tmp"))

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..contact import LinearContact
 from ..generate import random_fill
+from ..io import save_figure
 from ..particles import Particles
 from ..simulation import Simulation
 from ..walls import Walls
@@ -119,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     ax.set_ylabel("normalised runout (L_f - L0)/L0 [-]")
     ax.set_title("collapse of a 2D column of discs (mu = 0.5)", fontsize=10)
     ax.legend(fontsize=8)
-    fig.savefig(out / "runout.png", dpi=120)
+    save_figure(fig, out / "runout.png")
     plt.close(fig)
     for r in results:
         tag = f"a{r['aspect']:.2f}_mur{r['mu_roll']:g}"

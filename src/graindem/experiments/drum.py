@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..contact import LinearContact
-from ..io import atomic_write_text, write_lammps_data
+from ..io import atomic_write_text, save_figure, write_lammps_data
 from ..particles import Particles
 from ..simulation import Simulation
 from ..walls import CYLINDER, Walls
@@ -223,7 +223,7 @@ def plot(rows: list[dict], path: Path) -> None:
     axes[1].legend(fontsize=8)
     for ax in axes:
         ax.grid(alpha=0.3)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)
     plt.close(fig)
 
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..contact import LinearContact
 from ..inlet import Inlet
-from ..io import atomic_write_text
+from ..io import atomic_write_text, save_figure
 from ..particles import Particles
 from ..simulation import Simulation
 from ..walls import PLANE, RECTANGLE, Walls
@@ -112,7 +112,7 @@ def plot(rows: list[dict], path: Path) -> None:
                 title="angle of repose against mu_r (2D, mu = 0.5)")
     for ax in axes:
         ax.grid(alpha=0.3)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)
     plt.close(fig)
 
 

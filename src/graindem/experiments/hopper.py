@@ -24,6 +24,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..io import save_figure  # noqa: E402
+
 BEVERLOO_C = 0.58
 BEVERLOO_K = 1.5
 
@@ -68,7 +70,7 @@ def analyse(out_dir: str | Path, orifice: float = 0.006, diameter: float = 0.001
     ax.set_title(f"hopper: D0 = {orifice * 1e3:g} mm, d = {diameter * 1e3:g} mm, "
                  f"bulk density {bulk:.0f} kg/m^3", fontsize=10)
     ax.legend(fontsize=8)
-    fig.savefig(out / "discharge.png", dpi=120)
+    save_figure(fig, out / "discharge.png")
     plt.close(fig)
     return {"rate_kg_per_s": float(slope), "beverloo_kg_per_s": float(expected), "ratio": float(slope / expected),
             "bulk_density_kg_per_m3": float(bulk), "solid_fraction": float(bulk / density),

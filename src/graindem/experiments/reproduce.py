@@ -25,7 +25,7 @@ from tqdm import tqdm  # noqa: E402
 
 from ..contact import LinearContact  # noqa: E402
 from ..errors import UnphysicalContactError  # noqa: E402
-from ..io import atomic_write_json, atomic_write_text  # noqa: E402
+from ..io import atomic_write_json, atomic_write_text, save_figure  # noqa: E402
 from .collision import Collision, CollisionResult  # noqa: E402
 
 DIAMETER = 0.005  # [m], the paper
@@ -150,7 +150,7 @@ def _plot_case(case: Case, out: Path) -> list[str]:
         axes[0].legend(fontsize=8)
         fig.suptitle(title, fontsize=10)
         name = f"forces_vs_{kind}_{case.setup}_{case.parameters}.png"
-        fig.savefig(out / name, dpi=120)
+        save_figure(fig, out / name)
         plt.close(fig)
         files.append(name)
     return files
@@ -167,7 +167,7 @@ def _plot_pass_through(case: Case, out: Path) -> str:
     ax.grid(alpha=0.3)
     ax.legend()
     name = f"pass_through_{case.setup}.png"
-    fig.savefig(out / name, dpi=120)
+    save_figure(fig, out / name)
     plt.close(fig)
     return name
 
@@ -232,7 +232,7 @@ def _plot_study(study: dict, out: Path) -> str:
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
     name = "time_step_study.png"
-    fig.savefig(out / name, dpi=120)
+    save_figure(fig, out / name)
     plt.close(fig)
     return name
 

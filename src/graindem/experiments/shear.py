@@ -25,7 +25,7 @@ import numpy as np
 
 from ..contact import LinearContact
 from ..generate import random_fill
-from ..io import atomic_write_text
+from ..io import atomic_write_text, save_figure
 from ..particles import Particles
 from ..simulation import Simulation
 from ..stress import stress
@@ -135,7 +135,7 @@ def _plot(rows: list, path: Path) -> None:
     ax.set_ylabel("stress ratio mu = tau / P")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)
     plt.close(fig)
 
 

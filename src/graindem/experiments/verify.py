@@ -34,7 +34,7 @@ import numpy as np  # noqa: E402
 
 from .. import analytic  # noqa: E402
 from ..analytic import HertzImpact, hertz_restitution, tsuji_alpha  # noqa: E402
-from ..io import atomic_write_json, atomic_write_text  # noqa: E402
+from ..io import atomic_write_json, atomic_write_text, save_figure  # noqa: E402
 from ..materials import Material, effective_youngs_modulus  # noqa: E402
 from ..observers import Recorder  # noqa: E402
 from ..scenario import parse_scenario  # noqa: E402
@@ -199,7 +199,7 @@ def _plot(path: Path, title: str, xlabel: str, ylabel: str, theory: list[tuple],
     ax.set_title(textwrap.fill(title, 70), fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)
     plt.close(fig)
 
 
@@ -212,7 +212,7 @@ def _finish_figure(fig, ax, out: Path, rec: Record, xlabel: str, ylabel: str, ti
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     rec.figure = f"{rec.name}.png"
-    fig.savefig(out / rec.figure, dpi=120)
+    save_figure(fig, out / rec.figure)
     plt.close(fig)
 
 
@@ -657,7 +657,7 @@ def t11_energy_ledger(out: Path, quick: bool) -> Record:
     ax.set_title("T11: energy ledger, dt = t_c/100", fontsize=10)
     ax.legend(fontsize=7)
     rec.figure = "T11.png"
-    fig.savefig(out / rec.figure, dpi=120)
+    save_figure(fig, out / rec.figure)
     plt.close(fig)
     return rec
 
@@ -957,7 +957,7 @@ def t16_rotating_walls(out: Path, quick: bool) -> Record:
     axes[1].legend(fontsize=7)
     axes[1].grid(alpha=0.3)
     rec.figure = f"{rec.name}.png"
-    fig.savefig(out / rec.figure, dpi=120)
+    save_figure(fig, out / rec.figure)
     plt.close(fig)
     rec.notes = ("A ball rolling without slip on a turntable turning at Omega obeys dv/dt = 2/7 Omega x v: its "
                  "velocity turns at 2/7 Omega at constant speed. A ball rolling inside a cylinder swings about the "

@@ -1,6 +1,6 @@
 """Readers and writers only; observers (:mod:`graindem.observers`) use them."""
 
-from .atomic import atomic_write_json, atomic_write_text
+from .atomic import atomic_write_json, atomic_write_text, save_figure
 from .checkpoint import read_checkpoint, write_checkpoint
 from .csv import CsvSeries
 from .hdf5 import Hdf5Series
@@ -10,5 +10,5 @@ from .vtk import PvdCollection, write_vtu
 
 __all__ = [
     "CsvSeries", "Hdf5Series", "PvdCollection", "atomic_write_json", "atomic_write_text", "read_checkpoint",
-    "read_lammps_data", "read_particles_csv", "write_checkpoint", "write_lammps_data", "write_vtu",
+    "read_lammps_data", "read_particles_csv", "save_figure", "write_checkpoint", "write_lammps_data", "write_vtu",
 ]

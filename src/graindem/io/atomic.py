@@ -22,6 +22,19 @@ def atomic_write_text(path: str | Path, text: str) -> None:
     os.replace(tmp, path)
 
 
+def save_figure(figure, path: str | Path, dpi: int = 120) -> None:
+    """Save a matplotlib figure to ``path`` (its format from the suffix, PNG by default) through a temporary
+    sibling and an atomic rename, so that a viewer or a browser never reads half an image."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        figure.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=dpi)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    os.replace(tmp, path)
+
+
 def _json_safe(value: Any) -> Any:
     """Numpy scalars as Python ones; infinite and NaN floats as the strings "inf", "-inf", "nan" (strict
     JSON has no such numbers)."""
