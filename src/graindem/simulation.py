@@ -50,6 +50,7 @@ from ._kernels.contacts import (
 from ._kernels.history import active_rows, carry_rows
 from ._kernels.integrate import drift, kick, total_forces
 from ._kernels.law import NHIST, NHIST_ROLLING, NORMAL, ODD_COLUMNS, VIMPACT
+from ._kernels.rows import INDEX
 from .contact import ContactLaw, HertzMindlinContact
 from .contact.table import ALPHA, E_STAR, GAMMA_T, HERTZ_MINDLIN, LAW, MU_ROLL, WORK_OF_ADHESION
 from .errors import InputError, NonFiniteStateError, UnphysicalContactError, UnstableError
@@ -260,7 +261,7 @@ class _ContactArrays:
     (:func:`graindem._kernels.contacts.pair_forces`), ``report`` what each contact did in the last step that
     recorded it (:meth:`reporting`), for outputs."""
 
-    def __init__(self, index: NDArray[np.int64], history: NDArray[np.float64], state: NDArray[np.int8]):
+    def __init__(self, index: NDArray[np.int32], history: NDArray[np.float64], state: NDArray[np.int8]):
         self.index = index
         self.history = history
         self.state = state
@@ -281,7 +282,7 @@ class _ContactArrays:
         self.state = np.full(len(self.index), ACTING, np.int8)
         self.live = np.empty(len(self.index), np.uint32)
 
-    def remapped(self, index: NDArray[np.int64], n: int, threads: int) -> _ContactArrays:
+    def remapped(self, index: NDArray[np.int32], n: int, threads: int) -> _ContactArrays:
         """The contacts ``index`` (sorted by key, ``n`` above every particle and wall index), with the
         histories of those that act carried over."""
         return _ContactArrays(index, *carry_rows(self.index, self.history, self.state, index, n, threads))
@@ -298,7 +299,7 @@ class _ContactArrays:
         history = self.history.copy()
         odd = [k for k in ODD_COLUMNS if k < history.shape[1]]
         history[np.ix_(swap, odd)] *= -1.0
-        index = np.stack([np.where(swap, j, i), np.where(swap, i, j)], axis=1)
+        index = np.stack([np.where(swap, j, i), np.where(swap, i, j)], axis=1).astype(INDEX)
         rows = np.argsort(pair_keys(index, n), kind="stable")
         return _ContactArrays(index[rows], history[rows], self.state[rows])
 
@@ -467,8 +468,8 @@ class Simulation:
         self._reordered_at = -1  # step of the last renumbering (-1: none yet)
         # rows with the rolling columns only where some pair has rolling resistance
         width = NHIST_ROLLING if self._rolling else NHIST
-        self.pairs = _ContactArrays(np.zeros((0, 2), np.int64), np.zeros((0, width)), np.zeros(0, np.int8))
-        self.wall_contacts = _ContactArrays(np.zeros((0, 2), np.int64), np.zeros((0, width)), np.zeros(0, np.int8))
+        self.pairs = _ContactArrays(np.zeros((0, 2), INDEX), np.zeros((0, width)), np.zeros(0, np.int8))
+        self.wall_contacts = _ContactArrays(np.zeros((0, 2), INDEX), np.zeros((0, width)), np.zeros(0, np.int8))
         self._reach = 0.0
         if not (self._wall_displacement or self._turning.any()):
             self._closing = self._closing_speed()
@@ -1020,7 +1021,7 @@ class Simulation:
         self.inv_inertia = p.inverse_inertia
         width = NHIST_ROLLING if self._rolling else NHIST
         self.pairs, self.wall_contacts = (
-            _ContactArrays(state[f"{name}.index"].copy(), _history_columns(state[f"{name}.history"], width),
+            _ContactArrays(state[f"{name}.index"].astype(INDEX), _history_columns(state[f"{name}.history"], width),
                            state[f"{name}.state"].astype(np.int8))
             for name in ("pairs", "wall_contacts"))
         # what the contacts did is recorded again in the next step

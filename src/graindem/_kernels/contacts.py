@@ -212,23 +212,22 @@ def pair_forces(
 ):
     """Contact forces of the candidate pairs, added to the per-chunk buffers.
 
-    pairs (P, 2) int64, i < j; x, v, w (n, 3); f_prev, t_prev (n, 3) the total force and torque of the
-    previous step (read only with correct_timing); radius, inv_mass, inv_inertia (n,); material (n,);
-    table (n_mat, n_mat, NPARAM); hist (P, NHIST) and state (P,) in/out; reach [m]: pairs farther apart
-    cannot touch within half a step (an upper bound of |hdot| dt/2); adhesion_range [m]: the largest
-    tension overlap -delta_c at which a formed (JKR) contact still holds, 0 without; spin: predict spins too (a
-    tangential dashpot exists). Chunk c of C takes pairs bounds[c] to bounds[c + 1] (:func:`balanced_bounds`)
-    and writes the force and torque buffers of slot (first + c) % (C + 1) of f_pool, t_pool (C + 1, n, 3),
-    which it first clears (:func:`chunk_buffer`; the slot left out holds the previous step's total, which the
-    law reads as f_prev, t_prev). guard (C, NGUARD) receives
-    per chunk the largest h / min(R_i, R_j), the pair holding it, and the first pair marked CROSSED (-1);
-    energy (C, NENERGY) the chunk's energy sums; period (3,): box lengths of periodic axes [m] (0 elsewhere),
-    along which the separation is the one to the nearest image; shear (2,): Lees-Edwards offset [m] and
-    velocity [m/s] along x of the images one period up along y (zeros without shear). A contact with such
-    an image is driven by the moving boundary: its work, k shear[1] F_x dt, is booked as WALL_WORK, as is the
-    work of a fixed particle (zero inverse mass) that moves or turns, f . v_c dt with v_c its contact point's
-    velocity. live (P,) uint32 is work space: the pairs each chunk hands to the law. With ``record``, each
-    acting pair's row of report (P, NREPORT) receives what it did (a report of no rows will do without).
+    pairs (P, 2) (:data:`graindem._kernels.rows.INDEX`), i < j; x, v, w (n, 3); f_prev, t_prev (n, 3) the total
+    force and torque of the previous step (read only with correct_timing); radius, inv_mass, inv_inertia (n,);
+    material (n,); table (n_mat, n_mat, NPARAM); hist (P, NHIST) and state (P,) in/out; reach [m]: pairs farther
+    apart cannot touch within half a step (an upper bound of |hdot| dt/2); adhesion_range [m]: the largest tension
+    overlap -delta_c at which a formed (JKR) contact still holds, 0 without; spin: predict spins too (a tangential
+    dashpot exists). Chunk c of C takes pairs bounds[c] to bounds[c + 1] (:func:`balanced_bounds`) and writes the
+    force and torque buffers of slot (first + c) % (C + 1) of f_pool, t_pool (C + 1, n, 3), which it first clears
+    (:func:`chunk_buffer`; the slot left out holds the previous step's total, which the law reads as f_prev,
+    t_prev). guard (C, NGUARD) receives per chunk the largest h / min(R_i, R_j), the pair holding it, and the first
+    pair marked CROSSED (-1); energy (C, NENERGY) the chunk's energy sums; period (3,): box lengths of periodic axes
+    [m] (0 elsewhere), along which the separation is the one to the nearest image; shear (2,): Lees-Edwards offset
+    [m] and velocity [m/s] along x of the images one period up along y (zeros without shear). A contact with such an
+    image is driven by the moving boundary: its work, k shear[1] F_x dt, is booked as WALL_WORK, as is the work of a
+    fixed particle (zero inverse mass) that moves or turns, f . v_c dt with v_c its contact point's velocity. live
+    (P,) uint32 is work space: the pairs each chunk hands to the law. With ``record``, each acting pair's row of
+    report (P, NREPORT) receives what it did (a report of no rows will do without).
     """
     n_chunks = f_pool.shape[0] - 1
     tau = 0.5 * dt
@@ -355,9 +354,9 @@ def wall_forces(
     :func:`pair_forces` has written (chunk c takes the c-th of C equal parts of the list, and the buffers of
     :func:`pair_forces`' chunk c).
 
-    wall_pairs (Q, 2) int64 holds (particle i, -1 - wall k); the walls' geometry is that of
-    :func:`graindem._kernels.surfaces.wall_gap`. The wall is a body of infinite radius and mass: m_eff = m_i,
-    lever arm on the particle only, and the wall's surface velocity at the contact point,
+    wall_pairs (Q, 2) (:data:`graindem._kernels.rows.INDEX`) holds (particle i, -1 - wall k); the walls'
+    geometry is that of :func:`graindem._kernels.surfaces.wall_gap`. The wall is a body of infinite radius and
+    mass: m_eff = m_i, lever arm on the particle only, and the wall's surface velocity at the contact point,
     ``wall_velocity + wall_omega x (x_c - wall_centre)``, enters the relative one. A particle whose centre
     is behind the wall is marked CROSSED. reach, adhesion_range, report and record are those of
     :func:`pair_forces`; guard (C, NGUARD) and energy (C, NENERGY) receive per chunk what they do there, for

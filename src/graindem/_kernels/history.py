@@ -10,6 +10,7 @@ import numpy as np
 from numba import njit, prange
 
 from .contacts import ACTING, IDLE
+from .rows import INDEX
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -42,7 +43,7 @@ def active_rows(index, history, state, n_chunks):
         kept[c + 1] = count
     for c in range(n_chunks):
         kept[c + 1] += kept[c]
-    kept_index = np.empty((kept[n_chunks], 2), np.int64)
+    kept_index = np.empty((kept[n_chunks], 2), INDEX)
     kept_history = np.empty((kept[n_chunks], history.shape[1]))
     for c in prange(n_chunks):
         out = kept[c]

@@ -6,6 +6,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .rows import INDEX
 from .vec3 import axpy, cross, dot, load, scale, sub
 
 # wall shapes (graindem.walls)
@@ -58,7 +59,8 @@ def wall_gap(x, i, r_i, point, normal, shape, size, edge, k):
 
 @njit(cache=True, error_model="numpy")
 def wall_candidates(x, radius, point, normal, shape, size, edge, skin):
-    """(Q, 2) rows (i, -1 - k) for every particle i closer than skin to touching wall k, sorted by (i, k).
+    """(Q, 2) rows (i, -1 - k) (:data:`graindem._kernels.rows.INDEX`) for every particle i closer than skin to
+    touching wall k, sorted by (i, k).
 
     A plane, the common wall, takes a loop of its own with its gap written out (the plane case of
     :func:`wall_gap`): through the general function, whose other shapes return a normal too, the search took
@@ -81,7 +83,7 @@ def wall_candidates(x, radius, point, normal, shape, size, edge, skin):
                 if h > -skin:
                     near[i, k] = True
                     count += 1
-    out = np.empty((count, 2), np.int64)
+    out = np.empty((count, 2), INDEX)
     q = 0
     for i in range(n):
         for k in range(m):

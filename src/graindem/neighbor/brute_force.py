@@ -5,9 +5,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from .._kernels.rows import INDEX
+
 
 def brute_force_pairs(x: NDArray[np.float64], radius: NDArray[np.float64], skin: float,
-                      period: NDArray[np.float64] | None = None, shear_offset: float = 0.0) -> NDArray[np.int64]:
+                      period: NDArray[np.float64] | None = None, shear_offset: float = 0.0) -> NDArray[np.int32]:
     """All pairs i < j with |x_i - x_j| < R_i + R_j + skin [m], sorted by (i, j); shape (P, 2); along the
     axes where ``period`` (3,) > 0 the distance to the nearest periodic image, the images one period up
     along y shifted by ``shear_offset`` [m] along x (Lees-Edwards)."""
@@ -23,4 +25,4 @@ def brute_force_pairs(x: NDArray[np.float64], radius: NDArray[np.float64], skin:
     d = np.linalg.norm(sep, axis=2)
     cut = radius[:, None] + radius[None, :] + skin
     i, j = np.nonzero(np.triu(d < cut, k=1))
-    return np.stack([i, j], axis=1).astype(np.int64)
+    return np.stack([i, j], axis=1).astype(INDEX)

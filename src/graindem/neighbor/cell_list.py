@@ -6,6 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._kernels.cells import bounding_box, find_pairs
+from .._kernels.rows import INDEX
 
 MAX_CELLS_PER_PARTICLE = 8
 """A sparse system in a large box would need very many empty cells; the cells are widened until there are
@@ -16,7 +17,7 @@ def cell_list_pairs(
     x: NDArray[np.float64], radius: NDArray[np.float64], skin: float, capacity_hint: int = 0, threads: int = 1,
     box_lo: NDArray[np.float64] | None = None, period: NDArray[np.float64] | None = None,
     shear: NDArray[np.float64] | None = None,
-) -> NDArray[np.int64]:
+) -> NDArray[np.int32]:
     """All pairs i < j with |x_i - x_j| < R_i + R_j + skin [m], sorted by (i, j); shape (P, 2). Along the
     axes where ``period`` (3,) is > 0 the box [box_lo, box_lo + period) is periodic and the distance is the
     one to the nearest image; ``shear`` (2,) adds Lees-Edwards images (offset [m], velocity [m/s] along x of
@@ -28,7 +29,7 @@ def cell_list_pairs(
     """
     n = x.shape[0]
     if n < 2:
-        return np.zeros((0, 2), np.int64)
+        return np.zeros((0, 2), INDEX)
     period = np.zeros(3) if period is None else np.asarray(period, dtype=np.float64)
     shear = np.zeros(2) if shear is None else np.asarray(shear, dtype=np.float64)
     periodic = period > 0.0
@@ -53,9 +54,9 @@ def cell_list_pairs(
     # cells at least as wide as the cut-off, spread to fill the extent (exactly the period where periodic)
     cell_size = np.where(periodic, extent / n_cells, max(cell, float(np.max((extent / n_cells)[~periodic],
                                                                               initial=0.0))))
-    pairs = np.empty((capacity_hint if capacity_hint > 0 else 8 * n, 2), np.int64)
+    pairs = np.empty((capacity_hint if capacity_hint > 0 else 8 * n, 2), INDEX)
     count, needed = find_pairs(x, radius, skin, lo, cell_size, n_cells, period, shear, pairs, threads)
     if needed > pairs.shape[0]:
-        pairs = np.empty((needed, 2), np.int64)
+        pairs = np.empty((needed, 2), INDEX)
         count, needed = find_pairs(x, radius, skin, lo, cell_size, n_cells, period, shear, pairs, threads)
     return pairs[:count].copy()  # trimmed: the list lives until the next rebuild

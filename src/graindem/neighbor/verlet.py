@@ -8,20 +8,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._kernels.history import carry_rows, contact_keys
+from .._kernels.rows import INDEX
 from .._kernels.surfaces import wall_candidates as _wall_candidates
 from ..walls import Walls
 from .cell_list import cell_list_pairs
 
 
-def pair_keys(pairs: NDArray[np.int64], n: int) -> NDArray[np.int64]:
+def pair_keys(pairs: NDArray[np.int32], n: int) -> NDArray[np.int64]:
     """A unique, order-preserving int64 key per contact: i n + j for pairs, i n + (-1 - j) for walls
     (``n`` must exceed every j). Contacts sorted by (i, j) give sorted keys."""
     return contact_keys(pairs, n)
 
 
 def remap_history(
-    old_pairs: NDArray[np.int64], old_history: NDArray[np.float64], old_state: NDArray[np.int8],
-    new_pairs: NDArray[np.int64], n: int
+    old_pairs: NDArray[np.int32], old_history: NDArray[np.float64], old_state: NDArray[np.int8],
+    new_pairs: NDArray[np.int32], n: int
 ) -> tuple[NDArray[np.float64], NDArray[np.int8]]:
     """(history, state) for ``new_pairs``: rows carried over by key where the contact was listed and acting
     before (``old_state`` not IDLE), zero and IDLE for the others (a new candidate cannot be touching: it was
@@ -30,10 +31,10 @@ def remap_history(
 
 
 def wall_candidates(x: NDArray[np.float64], radius: NDArray[np.float64], walls: Walls,
-                    skin: float) -> NDArray[np.int64]:
+                    skin: float) -> NDArray[np.int32]:
     """(Q, 2) rows (i, -1 - k) for every particle i within ``skin`` [m] of touching wall k, sorted."""
     if len(walls) == 0 or x.shape[0] == 0:
-        return np.zeros((0, 2), np.int64)
+        return np.zeros((0, 2), INDEX)
     return _wall_candidates(x, radius, walls.point, walls.normal, walls.shape, walls.size, walls.edge, skin)
 
 
@@ -50,8 +51,8 @@ class VerletList:
         self.threads = int(threads)
         self.box_lo = np.zeros(3) if box_lo is None else np.asarray(box_lo, dtype=np.float64)
         self.period = np.zeros(3) if period is None else np.asarray(period, dtype=np.float64)
-        self.pairs = np.zeros((0, 2), np.int64)
-        self.wall_pairs = np.zeros((0, 2), np.int64)
+        self.pairs = np.zeros((0, 2), INDEX)
+        self.wall_pairs = np.zeros((0, 2), INDEX)
         self.reference_position = np.zeros((0, 3))
         self.builds = 0
 
