@@ -93,13 +93,13 @@ def _scan_column(i, row, z0, z_count, z_wraps, nz, x, radius, skin, period, shea
         # the next slot is written either way and kept only for a partner. The last slot of a share is left
         # for those writes: a share holds share - 1 pairs (beyond, the search is repeated with a larger
         # buffer). Measured on the 32,000-particle bed: 9.5 against 10.8 ms a search.
-        for s in range(s_first, s_last):
-            j = order[s]
+        for s in range(np.uint64(s_first), np.uint64(s_last)):
+            j = np.uint64(order[s])
             d = sub((x[i, 0], x[i, 1], x[i, 2]), (x[j, 0], x[j, 1], x[j, 2]))
             if periodic:
                 d = sheared_image(d, period, shear)
             cut = radius[i] + radius[j] + skin
-            slot = base + min(count, share - 1)
+            slot = np.uint64(base + min(count, share - 1))
             pairs[slot, 0] = i
             pairs[slot, 1] = j
             count += (j > i) & (dot(d, d) < cut * cut)
@@ -124,11 +124,15 @@ def find_pairs(x, radius, skin, lo, cell_size, n_cells, period, shear, pairs, n_
     sheared = shear[0] != 0.0 and period[1] > 0.0 and ny >= 3
     n = x.shape[0]
     share = pairs.shape[0] // n_chunks
+    if share < 1:  # every share needs its spare slot (_scan_column): the unsigned slot index must not go below it
+        raise ValueError("the pair buffer must hold a row for each chunk")
     counts = np.zeros(n_chunks, np.int64)
     for chunk in prange(n_chunks):
         base = chunk * share
         count = 0
-        for i in range(chunk * n // n_chunks, (chunk + 1) * n // n_chunks):
+        # unsigned particle indices: a signed one that Numba cannot prove non-negative is tested for
+        # wrap-around at every access
+        for i in range(np.uint64(chunk * n // n_chunks), np.uint64((chunk + 1) * n // n_chunks)):
             c = cell[i]
             cz = c % nz
             cy = (c // nz) % ny

@@ -254,16 +254,16 @@ def pair_forces(
         # other pair (measured: the pair loop 10 % faster on the dense 8000-particle bed). Indices are taken as
         # unsigned, which spares Numba's check for negative ones (5 % more).
         end = bounds[c]
-        for p in range(bounds[c], bounds[c + 1]):
+        for p in range(np.uint64(bounds[c]), np.uint64(bounds[c + 1])):
             i = np.uint64(pairs[p, 0])
             j = np.uint64(pairs[p, 1])
             dx = sub(load(x, i), load(x, j))
             if periodic:
                 dx = sheared_image(dx, period, shear)
             reach_ij = radius[i] + radius[j] + cut
-            live[end] = p
+            live[np.uint64(end)] = p
             end += (dot(dx, dx) < reach_ij * reach_ij) | (state[p] != IDLE)
-        for k in range(bounds[c], end):
+        for k in range(np.uint64(bounds[c]), np.uint64(end)):
             p = live[k]
             i = np.uint64(pairs[p, 0])
             j = np.uint64(pairs[p, 1])
@@ -378,9 +378,10 @@ def wall_forces(
         e_wall = 0.0
         e_rolling = 0.0
         e_stored = 0.0
-        for q in range(c * n_rows // n_chunks, (c + 1) * n_rows // n_chunks):
-            i = wall_pairs[q, 0]
-            k = -1 - wall_pairs[q, 1]
+        for q in range(np.uint64(c * n_rows // n_chunks), np.uint64((c + 1) * n_rows // n_chunks)):
+            # unsigned indices, as in pair_forces
+            i = np.uint64(wall_pairs[q, 0])
+            k = np.uint64(-1 - wall_pairs[q, 1])
             h, nk = wall_gap(x, i, radius[i], wall_point, wall_normal, wall_shape, wall_size, wall_edge, k)
             li = radius[i] - 0.5 * h
             # the wall's surface velocity at the contact point
@@ -419,8 +420,8 @@ def wall_forces(
                 _write_report(report, q, h, fn_elastic, fn_damping, f)
             _add(buf, tbuf, i, f, li, cross(nk, f), 1.0)
             if prm[MU_ROLL] > 0.0:
-                torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, -1 - k, nk,
-                                                    dot(f, nk), h, prm, hist[q], dt, load(wall_omega, k))
+                torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, wall_pairs[q, 1],
+                                                    nk, dot(f, nk), h, prm, hist[q], dt, load(wall_omega, k))
                 e_stored += spring
                 e_rolling += released
                 for a in range(3):
@@ -430,10 +431,10 @@ def wall_forces(
             if h > radius[i]:
                 state[q] = CROSSED
                 if crossed_q < 0:
-                    crossed_q = q
+                    crossed_q = np.int64(q)
             if h > worst * radius[i]:
                 worst = h / radius[i]
-                worst_q = q
+                worst_q = np.int64(q)
         _store_chunk(guard, energy, c, worst, worst_q, crossed_q, e_normal, e_tangential, e_friction,
                      e_rolling, e_adhesion, e_wall, e_stored)
 

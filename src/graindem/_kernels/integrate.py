@@ -5,6 +5,10 @@ velocities, so that in 2D the z coordinate and the in-plane spin components stay
 Fixed particles have zero inverse mass and inertia: kicks leave them alone and drifts move them with
 their given velocity.
 
+The loops over a range of particles count with unsigned integers: a signed index that Numba cannot prove
+non-negative gets a test for negative (wrap-around) indices at every access. Measured on 8,000 particles,
+hot caches, two ranges on two threads: a drift 14.4 against 18.6 us, a kick 19.0 against 24.2 us.
+
 On several threads, kicks and drifts run in one contiguous range of particles per thread (the ranges in
 which the force sum, also by particle, splits its work): on the 8000-particle settle bed on two threads the
 two kicks and the drift took 0.083 against 0.11 ms a step. On one thread they run without a parallel region,
@@ -22,7 +26,7 @@ def _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, star
     """The kick of particles start ... stop - 1; returns their largest |v| + tau |F|/m after it [m/s]."""
     nv = 2 if planar else 3
     fastest = 0.0
-    for i in range(start, stop):
+    for i in range(np.uint64(start), np.uint64(stop)):
         v2 = 0.0
         a2 = 0.0
         for k in range(nv):
@@ -46,7 +50,7 @@ def _drift_range(x, v, dt, x_ref, start, stop):
     True if their x and v are finite)."""
     worst = 0.0
     finite = True
-    for i in range(start, stop):
+    for i in range(np.uint64(start), np.uint64(stop)):
         d2 = 0.0
         for k in range(3):
             x[i, k] += dt * v[i, k]
@@ -124,10 +128,12 @@ def total_forces(f_pool, t_pool, first, mass, inv_mass, gravity):
         f_chunk = f_pool[(first + c) % slots]
         t_chunk = t_pool[(first + c) % slots]
         for i in prange(n):
+            u = np.uint64(i)
             for k in range(3):
-                f_total[i, k] += f_chunk[i, k]
-                t_total[i, k] += t_chunk[i, k]
+                f_total[u, k] += f_chunk[u, k]
+                t_total[u, k] += t_chunk[u, k]
     for i in prange(n):
-        s = mass[i] if inv_mass[i] > 0.0 else 0.0
+        u = np.uint64(i)
+        s = mass[u] if inv_mass[u] > 0.0 else 0.0
         for k in range(3):
-            f_total[i, k] += s * gravity[k]
+            f_total[u, k] += s * gravity[k]

@@ -54,7 +54,8 @@ def cell_list_pairs(
     # cells at least as wide as the cut-off, spread to fill the extent (exactly the period where periodic)
     cell_size = np.where(periodic, extent / n_cells, max(cell, float(np.max((extent / n_cells)[~periodic],
                                                                               initial=0.0))))
-    pairs = np.empty((capacity_hint if capacity_hint > 0 else 8 * n, 2), INDEX)
+    # at least a row for each thread's share of the buffer (find_pairs)
+    pairs = np.empty((max(capacity_hint if capacity_hint > 0 else 8 * n, threads), 2), INDEX)
     count, needed = find_pairs(x, radius, skin, lo, cell_size, n_cells, period, shear, pairs, threads)
     if needed > pairs.shape[0]:
         pairs = np.empty((needed, 2), INDEX)
