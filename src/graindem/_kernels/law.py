@@ -153,15 +153,18 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     hdot_pred = -dot(v_dash, n)
     a = -0.5
     b = 0.5
-    if correct_timing:
-        # the time of the event in cells from t_n, clipped to the cell (inf or NaN when hdot = 0, then unused).
-        # Selects, not branches: approaching and separating contacts follow each other as at random, and
-        # branching on which one it is mispredicted often enough to cost 8 % of the pair loop (dense bed)
+    if correct_timing and gap < 0.5 * abs(hdot_pred) * dt:
+        # an event within half a step: its time in cells from t_n, clipped to the cell (inf or NaN when hdot = 0,
+        # then unused). Most contacts are farther from an event, and for them the test spares a division on
+        # the longest chain of the law (the dense 8,000-particle bed: a pair loop 1.094 against 1.146 ms); the
+        # event's sign is decided by selects, not branches: approaching and separating contacts follow each
+        # other as at random, and branching on which one it is mispredicted often enough to cost 8 % of the
+        # pair loop (dense bed)
         event = gap / (abs(hdot_pred) * dt)
         a = -min(0.5, event) if hdot_pred > 0.0 else -0.5
         b = min(0.5, event) if hdot_pred < 0.0 else 0.5
-        if hdot_pred == 0.0 and gap <= 0.0:
-            b = a
+    if correct_timing and hdot_pred == 0.0 and gap <= 0.0:
+        b = a
     if b <= a or (not correct_timing and gap <= 0.0):
         released, broken = 0.0, 0.0
         if was_active:
