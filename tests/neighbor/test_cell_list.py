@@ -5,9 +5,11 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+from graindem._kernels.cells import find_pairs
 from graindem._kernels.contacts import ACTING, IDLE
 from graindem._kernels.history import active_rows, carry_rows
 from graindem._kernels.law import NHIST, XI
+from graindem._kernels.rows import INDEX
 from graindem.neighbor import VerletList, brute_force_pairs, cell_list_pairs, remap_history
 
 
@@ -87,6 +89,18 @@ def test_small_capacity_hint_still_finds_every_pair(threads):
     pairs = cell_list_pairs(x, radius, 0.01, capacity_hint=1, threads=threads)
     assert np.array_equal(pairs, brute_force_pairs(x, radius, 0.01))
     assert len(pairs) > 8 * 300  # more than the default first buffer: the overflow path ran
+
+
+def test_a_pair_buffer_without_a_row_per_chunk_is_refused():
+    """Each chunk writes its pairs into its share of the buffer and keeps a spare slot there; a share of no
+    rows would put that slot outside the buffer."""
+    x = np.array([[0.0, 0.0, 0.0], [0.05, 0.0, 0.0], [0.1, 0.0, 0.0]])
+    radius = np.full(3, 0.03)
+    args = (x, radius, 0.01, np.zeros(3), np.full(3, 0.08), np.array([2, 1, 1]), np.zeros(3), np.zeros(2))
+    with pytest.raises(ValueError, match="a row for each chunk"):
+        find_pairs(*args, np.empty((1, 2), INDEX), 2)
+    count, needed = find_pairs(*args, np.empty((2, 2), INDEX), 2)
+    assert needed > 2  # too small, but said so: the caller retries with this capacity
 
 
 def test_history_carried_by_pair_key():
