@@ -21,7 +21,7 @@ from .contact.pairs import OVERRIDABLE
 from .errors import InputError
 from .generate import diameter_distribution, fill_particles
 from .inlet import Inlet
-from .io import read_lammps_data, read_particles_csv
+from .io import atomic_write_text, read_lammps_data, read_particles_csv
 from .materials import Material
 from .particles import Particles
 from .simulation import INTEGRATORS, Simulation, contact_kinds
@@ -687,7 +687,7 @@ def _write_reference(path: str) -> None:
     text = Path(path).read_text()
     head, rest = text.split(BEGIN_KEYS)
     _, tail = rest.split(END_KEYS)
-    Path(path).write_text(f"{head}{BEGIN_KEYS}\n{schema_markdown()}\n{END_KEYS}{tail}")
+    atomic_write_text(path, f"{head}{BEGIN_KEYS}\n{schema_markdown()}\n{END_KEYS}{tail}")
 
 
 def load_scenario(path: str | Path) -> Scenario:
