@@ -119,7 +119,8 @@ def total_forces(f_pool, t_pool, first, mass, inv_mass, gravity):
     at slot ``first``: :func:`graindem._kernels.contacts.chunk_buffer`) into chunk 0, in chunk order (the
     same result on every run), and add the weight m g of every free particle [N]. One pass per chunk: a
     pass over contiguous rows ran twice as fast as one loop over the chunks per particle (8000 particles,
-    two threads: 19 against 36 us)."""
+    two threads: 19 against 36 us); the weight is added in the pass of the last chunk (a pass of its own
+    with one chunk), as (sum + chunk) + m g, the order of a pass for the weight after the sums."""
     n = f_pool.shape[1]
     slots = f_pool.shape[0]
     f_total = f_pool[first]
@@ -127,13 +128,23 @@ def total_forces(f_pool, t_pool, first, mass, inv_mass, gravity):
     for c in range(1, slots - 1):
         f_chunk = f_pool[(first + c) % slots]
         t_chunk = t_pool[(first + c) % slots]
+        weigh = c == slots - 2
         for i in prange(n):
             u = np.uint64(i)
+            s = _weight(mass, inv_mass, u)
             for k in range(3):
-                f_total[u, k] += f_chunk[u, k]
+                f = f_total[u, k] + f_chunk[u, k]
+                f_total[u, k] = f + s * gravity[k] if weigh else f
                 t_total[u, k] += t_chunk[u, k]
-    for i in prange(n):
-        u = np.uint64(i)
-        s = mass[u] if inv_mass[u] > 0.0 else 0.0
-        for k in range(3):
-            f_total[u, k] += s * gravity[k]
+    if slots == 2:
+        for i in prange(n):
+            u = np.uint64(i)
+            s = _weight(mass, inv_mass, u)
+            for k in range(3):
+                f_total[u, k] += s * gravity[k]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _weight(mass, inv_mass, u):
+    """Mass of particle u for its weight [kg]: 0 for a fixed particle."""
+    return mass[u] if inv_mass[u] > 0.0 else 0.0
