@@ -5,34 +5,42 @@ from __future__ import annotations
 import json
 import math
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 
-def atomic_write_text(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` through ``path.tmp`` and an atomic rename (fsync'd first)."""
+@contextmanager
+def replacing(path: str | Path) -> Iterator[Path]:
+    """Write a whole file by name: the block writes the temporary sibling ``path.tmp`` that this yields, which
+    then replaces ``path`` by an atomic rename; if the block raises, the temporary is removed and ``path`` is
+    left as it was."""
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", encoding="utf-8") as f:
+    try:
+        yield tmp
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    os.replace(tmp, path)
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` through ``path.tmp`` and an atomic rename (fsync'd first)."""
+    with replacing(path) as tmp, open(tmp, "w", encoding="utf-8") as f:
         f.write(text)
         f.flush()
         os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 def save_figure(figure, path: str | Path, dpi: int = 120) -> None:
     """Save a matplotlib figure to ``path`` (its format from the suffix, PNG by default) through a temporary
     sibling and an atomic rename, so that a viewer or a browser never reads half an image."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    try:
-        figure.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=dpi)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    os.replace(tmp, path)
+    with replacing(path) as tmp:
+        figure.savefig(tmp, format=Path(path).suffix.lstrip(".") or "png", dpi=dpi)
 
 
 def _json_safe(value: Any) -> Any:

@@ -15,19 +15,17 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .atomic import replacing
 
 FORMAT = "graindem-checkpoint-1"
 
 
 def write_checkpoint(path: str | Path, state: dict[str, np.ndarray], scenario_text: str) -> None:
     """Write ``state`` (from :meth:`Simulation.state`) and the scenario text atomically to ``path``."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
+    with replacing(path) as tmp, open(tmp, "wb") as f:
         np.savez(f, format=np.array(FORMAT), scenario=np.array(scenario_text), **state)
         f.flush()
         os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 def read_checkpoint(path: str | Path) -> tuple[str, dict[str, np.ndarray]]:

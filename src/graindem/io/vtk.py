@@ -12,7 +12,6 @@ Every file goes through a temporary name and an atomic rename: a viewer never re
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -20,7 +19,7 @@ import meshio
 import numpy as np
 from numpy.typing import NDArray
 
-from .atomic import atomic_write_text
+from .atomic import atomic_write_text, replacing
 
 __all__ = ["PvdCollection", "write_vtu"]
 
@@ -32,12 +31,10 @@ def write_vtu(path: str | Path, points: NDArray, cells: list[tuple[str, NDArray]
     ``cells`` is a list of (cell type, connectivity), e.g. ``("vertex", (n, 1))`` or ``("line", (m, 2))``;
     ``cell_data`` maps a name to one array per cell block.
     """
-    path = Path(path)
     mesh = meshio.Mesh(np.asarray(points, dtype=np.float64), cells, point_data=point_data or {},
                        cell_data=cell_data or {})
-    tmp = path.with_name(path.name + ".tmp")
-    meshio.write(tmp, mesh, file_format="vtu")
-    os.replace(tmp, path)
+    with replacing(path) as tmp:
+        meshio.write(tmp, mesh, file_format="vtu")
 
 
 class PvdCollection:
