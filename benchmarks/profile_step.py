@@ -18,15 +18,16 @@ from __future__ import annotations
 import argparse
 import time
 from collections import defaultdict
+from types import SimpleNamespace
 
 import numpy as np
 
 import graindem.neighbor.verlet as verlet
 import graindem.simulation as simulation
-from graindem._kernels.contacts import IDLE, balanced_bounds, pair_forces
+from graindem._kernels.contacts import IDLE, ContactLoops, balanced_bounds
 from graindem.experiments import settle
 
-STEP_KERNELS = ("pair_forces", "wall_forces", "total_forces", "kick", "drift", "balanced_bounds", "worst_contact")
+STEP_KERNELS = ("total_forces", "kick", "drift", "balanced_bounds", "worst_contact")
 
 
 def _timed(owner, name: str, label: str, seconds: dict) -> None:
@@ -47,6 +48,11 @@ def profile_steps(sim, steps: int) -> dict[str, float]:
     seconds: dict[str, float] = defaultdict(float)
     for name in STEP_KERNELS:
         _timed(simulation, name, name, seconds)
+    # the contact loops the simulation compiled for its table (a tuple: timed through a namespace of the same names)
+    loops = SimpleNamespace(**sim._loops._asdict())
+    for name in ContactLoops._fields:
+        _timed(loops, name, name, seconds)
+    sim._loops = loops
     _timed(simulation.Simulation, "_rebuild_neighbors", "rebuild", seconds)
     _timed(verlet, "cell_list_pairs", "rebuild: cell search", seconds)
     _timed(simulation._ContactArrays, "keep_acting", "rebuild: keep acting", seconds)
@@ -61,9 +67,10 @@ def profile_steps(sim, steps: int) -> dict[str, float]:
     return ms
 
 
-def time_pair_loop(sim, calls: int = 200, repeats: int = 7) -> float:
-    """Median milliseconds of one pair loop on the simulation's current state (its history and state are
-    restored before each call, outside the timing), as in a step that records no contact report."""
+def time_pair_loop(sim, pair_forces, calls: int = 200, repeats: int = 7) -> float:
+    """Median milliseconds of one call of ``pair_forces`` (the simulation's pair loop) on the simulation's current
+    state (its history and state are restored before each call, outside the timing), as in a step that records no
+    contact report."""
     p, c = sim.particles, sim.pairs
     history, state = c.history.copy(), c.state.copy()
     f_prev, t_prev = sim.force.copy(), sim.torque.copy()
@@ -102,6 +109,7 @@ def main() -> None:
     args = parser.parse_args()
     sim = settle.generate(args.particles).simulation(threads=args.threads)
     sim.run(args.warm)
+    pair_forces = sim._loops.pair_forces
     builds = sim.neighbors.builds
     ms = profile_steps(sim, args.steps)
     print(f"N={args.particles}, {args.threads} thread(s), steps {args.warm}-{args.warm + args.steps} "
@@ -111,7 +119,7 @@ def main() -> None:
     sim.run(max(0, settle.STEPS - sim.step_count))
     touching = int(np.count_nonzero(sim.pairs.state != IDLE))
     print(f"pair loop on the bed after {sim.step_count} steps ({len(sim.pairs.index)} candidates, {touching} "
-          f"touching): {time_pair_loop(sim):.3f} ms (median of 7 x 200 calls)")
+          f"touching): {time_pair_loop(sim, pair_forces):.3f} ms (median of 7 x 200 calls)")
 
 
 if __name__ == "__main__":

@@ -30,10 +30,12 @@ from ._kernels.contacts import (
     ACTING,
     DISSIPATED_ADHESION,
     DISSIPATED_ROLLING,
+    EXTENDED_LOOPS,
     FN_DAMPING,
     FN_ELASTIC,
     FORCE,
     IDLE,
+    LINEAR_LOOPS,
     NENERGY,
     NGUARD,
     NREPORT,
@@ -41,9 +43,7 @@ from ._kernels.contacts import (
     STORED,
     WALL_WORK,
     balanced_bounds,
-    pair_forces,
     rolling_work,
-    wall_forces,
     worst_contact,
     worst_overlap,
 )
@@ -52,7 +52,7 @@ from ._kernels.integrate import drift, kick, total_forces
 from ._kernels.law import NHIST, NHIST_ROLLING, NORMAL, ODD_COLUMNS, VIMPACT
 from ._kernels.rows import INDEX
 from .contact import ContactLaw, HertzMindlinContact
-from .contact.table import ALPHA, E_STAR, GAMMA_T, HERTZ_MINDLIN, LAW, MU_ROLL, WORK_OF_ADHESION
+from .contact.table import ALPHA, COHESION, E_STAR, GAMMA_T, HERTZ_MINDLIN, LAW, MU_ROLL, WORK_OF_ADHESION
 from .errors import InputError, NonFiniteStateError, UnphysicalContactError, UnstableError
 from .neighbor import VerletList
 from .neighbor.order import morton_order
@@ -423,6 +423,10 @@ class Simulation:
         hertz = self.table[:, :, LAW] == HERTZ_MINDLIN
         self._spin = bool(np.any(self.table[:, :, GAMMA_T] > 0.0) or np.any(hertz & (self.table[:, :, ALPHA] > 0.0)))
         self._rolling = bool(np.any(self.table[:, :, MU_ROLL] > 0.0))
+        # the contact loops compiled without the Hertz-Mindlin law, cohesion and rolling resistance when no pair
+        # has them (the same forces, faster)
+        extended = bool(np.any(hertz) or np.any(self.table[:, :, COHESION] > 0.0) or self._rolling)
+        self._loops = EXTENDED_LOOPS if extended else LINEAR_LOOPS
         self._adhesion_range = _adhesion_range(self.table, float(everyone.radius.max(initial=0.0)))
 
         # walls whose point follows a table of displacements (piecewise linear in time) from where they start
@@ -651,12 +655,12 @@ class Simulation:
         c = self.pairs
         if self.threads > 1:
             balanced_bounds(c.state, self._bounds)
-        pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
+        self._loops.pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
                     self.inv_inertia, p.material, self.table, c.history, c.state, correct_timing, self.dt,
                     self._reach, self._adhesion_range, self._spin, self._bounds, f_pool, t_pool, first, self._guard,
                     self._energy, self.period, self.shear, c.live, c.reporting() if record else _NO_REPORT, record)
         c = self.wall_contacts
-        wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
+        self._loops.wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
                     self.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge, wl.velocity,
                     wl.omega, wl.centre, wl.material, self.table, c.history, c.state, correct_timing, self.dt,
                     self._reach, self._adhesion_range, self._spin, f_pool, t_pool, first, self._wall_guard,

@@ -4,7 +4,7 @@ threads (with another number, contact forces are summed in another order: last b
 import numpy as np
 import pytest
 
-from graindem._kernels.contacts import ACTING_COST, IDLE, balanced_bounds
+from graindem._kernels.contacts import ACTING_COST, EXTENDED_LOOPS, IDLE, LINEAR_LOOPS, balanced_bounds
 from graindem.experiments import settle
 
 
@@ -17,6 +17,22 @@ def _run(threads: int) -> np.ndarray:
 @pytest.mark.parametrize("threads", [1, 2])
 def test_repeated_runs_are_identical(threads):
     assert np.array_equal(_run(threads), _run(threads))
+
+
+def test_linear_loops_equal_the_extended_ones_on_a_linear_table():
+    """The contact loops compiled without the Hertz-Mindlin law, cohesion and rolling resistance, which a
+    simulation whose pairs have none of them takes, give the same bits as the loops that have them (the bed
+    settles on the five walls, with friction: both loops run, with sticking, sliding and opening contacts)."""
+    sims = [settle.generate(2000).simulation() for _ in range(2)]
+    assert sims[0]._loops is LINEAR_LOOPS
+    sims[1]._loops = EXTENDED_LOOPS
+    for sim in sims:
+        sim.run(600)
+    assert np.count_nonzero(sims[0].wall_contacts.state) > 0
+    for name in ("position", "velocity", "omega"):
+        assert np.array_equal(getattr(sims[0].particles, name), getattr(sims[1].particles, name)), name
+    assert np.array_equal(sims[0].pairs.history, sims[1].pairs.history)
+    assert np.array_equal(sims[0].wall_contacts.history, sims[1].wall_contacts.history)
 
 
 @pytest.mark.parametrize("chunks", [1, 2, 3, 8])

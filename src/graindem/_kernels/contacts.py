@@ -13,6 +13,8 @@ and ``-l_j n x F`` on j.
 """
 
 import math
+from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -201,242 +203,267 @@ def _add(buf, t_buf, i, f, lever, nxf, sign):
         t_buf[i, k] -= lever * nxf[k]
 
 
-# parallel=True also for one thread: the outlined loop of a parallel region compiles to faster code here
-# (measured 1.9 against 2.6 ms per step on the dense 8000-particle bed), and with OpenMP a region costs
-# under 2 us. Without OpenMP, Numba falls back to its workqueue layer at about 0.1 ms per region.
-@njit(cache=True, error_model="numpy", parallel=True, fastmath=CONTACT_MATH)
-def pair_forces(
-    pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, table, hist, state, correct_timing,
-    dt, reach, adhesion_range, spin, bounds, f_pool, t_pool, first, guard, energy, period, shear, live, report,
-    record,
-):
-    """Contact forces of the candidate pairs, added to the per-chunk buffers.
+class ContactLoops(NamedTuple):
+    """The two contact loops of one compiled version (:func:`contact_loops`)."""
 
-    pairs (P, 2) (:data:`graindem._kernels.rows.INDEX`), i < j; x, v, w (n, 3); f_prev, t_prev (n, 3) the total
-    force and torque of the previous step (read only with correct_timing); radius, inv_mass, inv_inertia (n,);
-    material (n,); table (n_mat, n_mat, NPARAM); hist (P, NHIST) and state (P,) in/out; reach [m]: pairs farther
-    apart cannot touch within half a step (an upper bound of |hdot| dt/2); adhesion_range [m]: the largest tension
-    overlap -delta_c at which a formed (JKR) contact still holds, 0 without; spin: predict spins too (a tangential
-    dashpot exists). Chunk c of C takes pairs bounds[c] to bounds[c + 1] (:func:`balanced_bounds`) and writes the
-    force and torque buffers of slot (first + c) % (C + 1) of f_pool, t_pool (C + 1, n, 3), which it first clears
-    (:func:`chunk_buffer`; the slot left out holds the previous step's total, which the law reads as f_prev,
-    t_prev). guard (C, NGUARD) receives per chunk the largest h / min(R_i, R_j), the pair holding it, and the first
-    pair marked CROSSED (-1); energy (C, NENERGY) the chunk's energy sums; period (3,): box lengths of periodic axes
-    [m] (0 elsewhere), along which the separation is the one to the nearest image; shear (2,): Lees-Edwards offset
-    [m] and velocity [m/s] along x of the images one period up along y (zeros without shear). A contact with such an
-    image is driven by the moving boundary: its work, k shear[1] F_x dt, is booked as WALL_WORK, as is the work of a
-    fixed particle (zero inverse mass) that moves or turns, f . v_c dt with v_c its contact point's velocity. live
-    (P,) uint32 is work space: the pairs each chunk hands to the law. With ``record``, each acting pair's row of
-    report (P, NREPORT) receives what it did (a report of no rows will do without).
-    """
-    n_chunks = f_pool.shape[0] - 1
-    tau = 0.5 * dt
-    cut = (reach if correct_timing else 0.0) + adhesion_range
-    periodic = period[0] > 0.0 or period[1] > 0.0 or period[2] > 0.0
-    for c in prange(n_chunks):
-        buf = chunk_buffer(f_pool, first, c)
-        tbuf = chunk_buffer(t_pool, first, c)
-        buf[:] = 0.0
-        tbuf[:] = 0.0
-        worst = 0.0
-        worst_p = -1
-        crossed_p = -1
-        e_normal = 0.0
-        e_tangential = 0.0
-        e_friction = 0.0
-        e_adhesion = 0.0
-        e_shear = 0.0
-        e_rolling = 0.0
-        e_stored = 0.0
-        # first the pairs that need the law: those that may touch, and those that acted in the last step and
-        # may have to be opened. This scan has no branch: whether a candidate touches is as good as random
-        # from one to the next (about half do in a dense bed), and a loop that branches on it mispredicts every
-        # other pair (measured: the pair loop 10 % faster on the dense 8000-particle bed). Indices are taken as
-        # unsigned, which spares Numba's check for negative ones (5 % more).
-        end = bounds[c]
-        for p in range(np.uint64(bounds[c]), np.uint64(bounds[c + 1])):
-            i = np.uint64(pairs[p, 0])
-            j = np.uint64(pairs[p, 1])
-            dx = sub(load(x, i), load(x, j))
-            if periodic:
-                dx = sheared_image(dx, period, shear)
-            reach_ij = radius[i] + radius[j] + cut
-            live[np.uint64(end)] = p
-            end += (dot(dx, dx) < reach_ij * reach_ij) | (state[p] != IDLE)
-        for k in range(np.uint64(bounds[c]), np.uint64(end)):
-            p = live[k]
-            i = np.uint64(pairs[p, 0])
-            j = np.uint64(pairs[p, 1])
-            dx = sub(load(x, i), load(x, j))
-            images = 0.0  # periods along y between i and the image of j it touches (Lees-Edwards)
-            if periodic:
-                images = periods_up(dx, period)
-                dx = sheared_image(dx, period, shear)
-            d2 = dot(dx, dx)
-            rsum = radius[i] + radius[j]
-            inv_sum = inv_mass[i] + inv_mass[j]
-            if d2 >= (rsum + cut) * (rsum + cut) or inv_sum == 0.0:
-                if state[p] != IDLE:
-                    released, broken = open_contact(hist[p], table[material[i], material[j]], radius[i], radius[j])
-                    e_friction += released
-                    e_adhesion += broken
+    pair_forces: Callable
+    wall_forces: Callable
+
+
+def contact_loops(extended: bool) -> ContactLoops:
+    """The pair and wall contact loops compiled for a parameter table with (``extended``) or without any pair of
+    the Hertz-Mindlin law, cohesion or rolling resistance. ``extended`` is a constant of the compiled code (a
+    closure variable: Numba freezes it and caches each version apart), so the loops for linear tables leave
+    those laws out entirely: the code of a branch never taken still costs the linear law registers and
+    spills (the dense 8,000-particle bed: a pair loop of 1.061 against 1.118 ms, two alternating runs of three,
+    bit-identical). Use :data:`LINEAR_LOOPS` and :data:`EXTENDED_LOOPS`, built once."""
+
+    # parallel=True also for one thread: the outlined loop of a parallel region compiles to faster code here
+    # (measured 1.9 against 2.6 ms per step on the dense 8000-particle bed), and with OpenMP a region costs
+    # under 2 us. Without OpenMP, Numba falls back to its workqueue layer at about 0.1 ms per region.
+    @njit(cache=True, error_model="numpy", parallel=True, fastmath=CONTACT_MATH)
+    def pair_forces(
+        pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, table, hist, state, correct_timing,
+        dt, reach, adhesion_range, spin, bounds, f_pool, t_pool, first, guard, energy, period, shear, live, report,
+        record,
+    ):
+        """Contact forces of the candidate pairs, added to the per-chunk buffers.
+
+        pairs (P, 2) (:data:`graindem._kernels.rows.INDEX`), i < j; x, v, w (n, 3); f_prev, t_prev (n, 3) the total
+        force and torque of the previous step (read only with correct_timing); radius, inv_mass, inv_inertia (n,);
+        material (n,); table (n_mat, n_mat, NPARAM); hist (P, NHIST) and state (P,) in/out; reach [m]: pairs farther
+        apart cannot touch within half a step (an upper bound of |hdot| dt/2); adhesion_range [m]: the largest tension
+        overlap -delta_c at which a formed (JKR) contact still holds, 0 without; spin: predict spins too (a tangential
+        dashpot exists). Chunk c of C takes pairs bounds[c] to bounds[c + 1] (:func:`balanced_bounds`) and writes the
+        force and torque buffers of slot (first + c) % (C + 1) of f_pool, t_pool (C + 1, n, 3), which it first clears
+        (:func:`chunk_buffer`; the slot left out holds the previous step's total, which the law reads as f_prev,
+        t_prev). guard (C, NGUARD) receives per chunk the largest h / min(R_i, R_j), the pair holding it, and the first
+        pair marked CROSSED (-1); energy (C, NENERGY) the chunk's energy sums; period (3,): box lengths of periodic axes
+        [m] (0 elsewhere), along which the separation is the one to the nearest image; shear (2,): Lees-Edwards offset
+        [m] and velocity [m/s] along x of the images one period up along y (zeros without shear). A contact with such an
+        image is driven by the moving boundary: its work, k shear[1] F_x dt, is booked as WALL_WORK, as is the work of a
+        fixed particle (zero inverse mass) that moves or turns, f . v_c dt with v_c its contact point's velocity. live
+        (P,) uint32 is work space: the pairs each chunk hands to the law. With ``record``, each acting pair's row of
+        report (P, NREPORT) receives what it did (a report of no rows will do without).
+        """
+        n_chunks = f_pool.shape[0] - 1
+        tau = 0.5 * dt
+        cut = (reach if correct_timing else 0.0) + adhesion_range
+        periodic = period[0] > 0.0 or period[1] > 0.0 or period[2] > 0.0
+        for c in prange(n_chunks):
+            buf = chunk_buffer(f_pool, first, c)
+            tbuf = chunk_buffer(t_pool, first, c)
+            buf[:] = 0.0
+            tbuf[:] = 0.0
+            worst = 0.0
+            worst_p = -1
+            crossed_p = -1
+            e_normal = 0.0
+            e_tangential = 0.0
+            e_friction = 0.0
+            e_adhesion = 0.0
+            e_shear = 0.0
+            e_rolling = 0.0
+            e_stored = 0.0
+            # first the pairs that need the law: those that may touch, and those that acted in the last step and
+            # may have to be opened. This scan has no branch: whether a candidate touches is as good as random
+            # from one to the next (about half do in a dense bed), and a loop that branches on it mispredicts every
+            # other pair (measured: the pair loop 10 % faster on the dense 8000-particle bed). Indices are taken as
+            # unsigned, which spares Numba's check for negative ones (5 % more).
+            end = bounds[c]
+            for p in range(np.uint64(bounds[c]), np.uint64(bounds[c + 1])):
+                i = np.uint64(pairs[p, 0])
+                j = np.uint64(pairs[p, 1])
+                dx = sub(load(x, i), load(x, j))
+                if periodic:
+                    dx = sheared_image(dx, period, shear)
+                reach_ij = radius[i] + radius[j] + cut
+                live[np.uint64(end)] = p
+                end += (dot(dx, dx) < reach_ij * reach_ij) | (state[p] != IDLE)
+            for k in range(np.uint64(bounds[c]), np.uint64(end)):
+                p = live[k]
+                i = np.uint64(pairs[p, 0])
+                j = np.uint64(pairs[p, 1])
+                dx = sub(load(x, i), load(x, j))
+                images = 0.0  # periods along y between i and the image of j it touches (Lees-Edwards)
+                if periodic:
+                    images = periods_up(dx, period)
+                    dx = sheared_image(dx, period, shear)
+                d2 = dot(dx, dx)
+                rsum = radius[i] + radius[j]
+                inv_sum = inv_mass[i] + inv_mass[j]
+                if d2 >= (rsum + cut) * (rsum + cut) or inv_sum == 0.0:
+                    if state[p] != IDLE:
+                        released, broken = open_contact(hist[p], table[material[i], material[j]], radius[i], radius[j],
+                                                        extended)
+                        e_friction += released
+                        e_adhesion += broken
+                        state[p] = IDLE
+                    continue
+                d = math.sqrt(d2)
+                h = rsum - d
+                n = scale(dx, 1.0 / d) if d > 0.0 else (1.0, 0.0, 0.0)
+                li = radius[i] - 0.5 * h
+                lj = radius[j] - 0.5 * h
+                vs = sub(_point_velocity(v, w, i, li, n), _point_velocity(v, w, j, -lj, n))
+                boundary = (images * shear[1], 0.0, 0.0)  # the velocity of j's image relative to j
+                vs = sub(vs, boundary)
+                vd = vs
+                accel_n = 0.0
+                if correct_timing:
+                    vd = sub(sub(
+                        _predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, i, li, n, spin),
+                        _predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, j, -lj, n, spin),
+                    ), boundary)
+                    accel_n = dot(sub(scale(load(f_prev, i), inv_mass[i]), scale(load(f_prev, j), inv_mass[j])), n)
+                prm = table[material[i], material[j]]
+                f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
+                    h, n, vd, vs, accel_n, inv_sum, radius[i], radius[j], prm, hist[p], state[p] != IDLE,
+                    correct_timing, dt, extended,
+                )
+                e_friction += dfr
+                e_adhesion += dadh
+                if not acting:
                     state[p] = IDLE
-                continue
-            d = math.sqrt(d2)
-            h = rsum - d
-            n = scale(dx, 1.0 / d) if d > 0.0 else (1.0, 0.0, 0.0)
-            li = radius[i] - 0.5 * h
-            lj = radius[j] - 0.5 * h
-            vs = sub(_point_velocity(v, w, i, li, n), _point_velocity(v, w, j, -lj, n))
-            boundary = (images * shear[1], 0.0, 0.0)  # the velocity of j's image relative to j
-            vs = sub(vs, boundary)
-            vd = vs
-            accel_n = 0.0
-            if correct_timing:
-                vd = sub(sub(
-                    _predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, i, li, n, spin),
-                    _predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, j, -lj, n, spin),
-                ), boundary)
-                accel_n = dot(sub(scale(load(f_prev, i), inv_mass[i]), scale(load(f_prev, j), inv_mass[j])), n)
-            prm = table[material[i], material[j]]
-            f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
-                h, n, vd, vs, accel_n, inv_sum, radius[i], radius[j], prm, hist[p], state[p] != IDLE, correct_timing,
-                dt,
-            )
-            e_friction += dfr
-            e_adhesion += dadh
-            if not acting:
-                state[p] = IDLE
-                continue
-            e_normal += dn
-            e_tangential += dtan
-            e_stored += stored
-            e_shear += boundary[0] * f[0] * dt
-            # a fixed particle moves (and turns) as it is told, like a wall: the work it does through the contact
-            # is brought in from outside, f . (its contact point's velocity) dt
-            if inv_mass[i] == 0.0:
-                e_shear -= dot(f, _point_velocity(v, w, i, li, n)) * dt
-            elif inv_mass[j] == 0.0:
-                e_shear += dot(f, _point_velocity(v, w, j, -lj, n)) * dt
-            if record:
-                _write_report(report, p, h, fn_elastic, fn_damping, f)
-            nxf = cross(n, f)
-            _add(buf, tbuf, i, f, li, nxf, 1.0)
-            _add(buf, tbuf, j, f, lj, nxf, -1.0)
-            if prm[MU_ROLL] > 0.0:
-                torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n, dot(f, n),
-                                                    h, prm, hist[p], dt, (0.0, 0.0, 0.0))
-                e_stored += spring
-                e_rolling += released
-                for k in range(3):
-                    tbuf[i, k] += torque[k]
-                    tbuf[j, k] -= torque[k]
-            state[p] = ACTING
-            if crossed or d == 0.0:
-                state[p] = CROSSED
-                if crossed_p < 0:
-                    crossed_p = p
-            r_min = min(radius[i], radius[j])
-            if h > worst * r_min:
-                worst = h / r_min
-                worst_p = p
-        _store_chunk(guard, energy, c, worst, worst_p, crossed_p, e_normal, e_tangential, e_friction,
-                     e_rolling, e_adhesion, e_shear, e_stored)
+                    continue
+                e_normal += dn
+                e_tangential += dtan
+                e_stored += stored
+                e_shear += boundary[0] * f[0] * dt
+                # a fixed particle moves (and turns) as it is told, like a wall: the work it does through the contact
+                # is brought in from outside, f . (its contact point's velocity) dt
+                if inv_mass[i] == 0.0:
+                    e_shear -= dot(f, _point_velocity(v, w, i, li, n)) * dt
+                elif inv_mass[j] == 0.0:
+                    e_shear += dot(f, _point_velocity(v, w, j, -lj, n)) * dt
+                if record:
+                    _write_report(report, p, h, fn_elastic, fn_damping, f)
+                nxf = cross(n, f)
+                _add(buf, tbuf, i, f, li, nxf, 1.0)
+                _add(buf, tbuf, j, f, lj, nxf, -1.0)
+                if extended and prm[MU_ROLL] > 0.0:
+                    torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n,
+                                                        dot(f, n), h, prm, hist[p], dt, (0.0, 0.0, 0.0))
+                    e_stored += spring
+                    e_rolling += released
+                    for k in range(3):
+                        tbuf[i, k] += torque[k]
+                        tbuf[j, k] -= torque[k]
+                state[p] = ACTING
+                if crossed or d == 0.0:
+                    state[p] = CROSSED
+                    if crossed_p < 0:
+                        crossed_p = p
+                r_min = min(radius[i], radius[j])
+                if h > worst * r_min:
+                    worst = h / r_min
+                    worst_p = p
+            _store_chunk(guard, energy, c, worst, worst_p, crossed_p, e_normal, e_tangential, e_friction,
+                         e_rolling, e_adhesion, e_shear, e_stored)
 
 
-@njit(cache=True, error_model="numpy", parallel=True, fastmath=CONTACT_MATH)
-def wall_forces(
-    wall_pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, wall_point, wall_normal,
-    wall_shape, wall_size, wall_edge, wall_velocity, wall_omega, wall_centre, wall_material, table, hist, state,
-    correct_timing, dt, reach, adhesion_range, spin, f_pool, t_pool, first, guard, energy, report, record,
-):
-    """Particle-wall contacts for the candidates of the wall list, added to the buffers that
-    :func:`pair_forces` has written (chunk c takes the c-th of C equal parts of the list, and the buffers of
-    :func:`pair_forces`' chunk c).
+    @njit(cache=True, error_model="numpy", parallel=True, fastmath=CONTACT_MATH)
+    def wall_forces(
+        wall_pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, wall_point, wall_normal,
+        wall_shape, wall_size, wall_edge, wall_velocity, wall_omega, wall_centre, wall_material, table, hist, state,
+        correct_timing, dt, reach, adhesion_range, spin, f_pool, t_pool, first, guard, energy, report, record,
+    ):
+        """Particle-wall contacts for the candidates of the wall list, added to the buffers that
+        :func:`pair_forces` has written (chunk c takes the c-th of C equal parts of the list, and the buffers of
+        :func:`pair_forces`' chunk c).
 
-    wall_pairs (Q, 2) (:data:`graindem._kernels.rows.INDEX`) holds (particle i, -1 - wall k); the walls'
-    geometry is that of :func:`graindem._kernels.surfaces.wall_gap`. The wall is a body of infinite radius and
-    mass: m_eff = m_i, lever arm on the particle only, and the wall's surface velocity at the contact point,
-    ``wall_velocity + wall_omega x (x_c - wall_centre)``, enters the relative one. A particle whose centre
-    is behind the wall is marked CROSSED. reach, adhesion_range, report and record are those of
-    :func:`pair_forces`; guard (C, NGUARD) and energy (C, NENERGY) receive per chunk what they do there, for
-    these contacts.
-    """
-    n_chunks = f_pool.shape[0] - 1
-    n_rows = wall_pairs.shape[0]
-    tau = 0.5 * dt
-    for c in prange(n_chunks):
-        buf = chunk_buffer(f_pool, first, c)
-        tbuf = chunk_buffer(t_pool, first, c)
-        worst = 0.0
-        worst_q = -1
-        crossed_q = -1
-        e_normal = 0.0
-        e_tangential = 0.0
-        e_friction = 0.0
-        e_adhesion = 0.0
-        e_wall = 0.0
-        e_rolling = 0.0
-        e_stored = 0.0
-        for q in range(np.uint64(c * n_rows // n_chunks), np.uint64((c + 1) * n_rows // n_chunks)):
-            # unsigned indices, as in pair_forces
-            i = np.uint64(wall_pairs[q, 0])
-            k = np.uint64(-1 - wall_pairs[q, 1])
-            h, nk = wall_gap(x, i, radius[i], wall_point, wall_normal, wall_shape, wall_size, wall_edge, k)
-            li = radius[i] - 0.5 * h
-            # the wall's surface velocity at the contact point
-            vwall = add(load(wall_velocity, k),
-                        cross(load(wall_omega, k), sub(axpy(-li, nk, load(x, i)), load(wall_centre, k))))
-            cut = ((reach + tau * abs(dot(vwall, nk))) if correct_timing else 0.0) + adhesion_range
-            prm = table[material[i], wall_material[k]]
-            if h <= -cut or inv_mass[i] == 0.0:
-                if state[q] != IDLE:
-                    released, broken = open_contact(hist[q], prm, radius[i], 0.0)
-                    e_friction += released
-                    e_adhesion += broken
+        wall_pairs (Q, 2) (:data:`graindem._kernels.rows.INDEX`) holds (particle i, -1 - wall k); the walls'
+        geometry is that of :func:`graindem._kernels.surfaces.wall_gap`. The wall is a body of infinite radius and
+        mass: m_eff = m_i, lever arm on the particle only, and the wall's surface velocity at the contact point,
+        ``wall_velocity + wall_omega x (x_c - wall_centre)``, enters the relative one. A particle whose centre
+        is behind the wall is marked CROSSED. reach, adhesion_range, report and record are those of
+        :func:`pair_forces`; guard (C, NGUARD) and energy (C, NENERGY) receive per chunk what they do there, for
+        these contacts.
+        """
+        n_chunks = f_pool.shape[0] - 1
+        n_rows = wall_pairs.shape[0]
+        tau = 0.5 * dt
+        for c in prange(n_chunks):
+            buf = chunk_buffer(f_pool, first, c)
+            tbuf = chunk_buffer(t_pool, first, c)
+            worst = 0.0
+            worst_q = -1
+            crossed_q = -1
+            e_normal = 0.0
+            e_tangential = 0.0
+            e_friction = 0.0
+            e_adhesion = 0.0
+            e_wall = 0.0
+            e_rolling = 0.0
+            e_stored = 0.0
+            for q in range(np.uint64(c * n_rows // n_chunks), np.uint64((c + 1) * n_rows // n_chunks)):
+                # unsigned indices, as in pair_forces
+                i = np.uint64(wall_pairs[q, 0])
+                k = np.uint64(-1 - wall_pairs[q, 1])
+                h, nk = wall_gap(x, i, radius[i], wall_point, wall_normal, wall_shape, wall_size, wall_edge, k)
+                li = radius[i] - 0.5 * h
+                # the wall's surface velocity at the contact point
+                vwall = add(load(wall_velocity, k),
+                            cross(load(wall_omega, k), sub(axpy(-li, nk, load(x, i)), load(wall_centre, k))))
+                cut = ((reach + tau * abs(dot(vwall, nk))) if correct_timing else 0.0) + adhesion_range
+                prm = table[material[i], wall_material[k]]
+                if h <= -cut or inv_mass[i] == 0.0:
+                    if state[q] != IDLE:
+                        released, broken = open_contact(hist[q], prm, radius[i], 0.0, extended)
+                        e_friction += released
+                        e_adhesion += broken
+                        state[q] = IDLE
+                    continue
+                vs = sub(_point_velocity(v, w, i, li, nk), vwall)
+                vd = vs
+                accel_n = 0.0
+                if correct_timing:
+                    vd = sub(_predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, i, li, nk,
+                                                       spin), vwall)
+                    accel_n = inv_mass[i] * dot(load(f_prev, i), nk)
+                f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
+                    h, nk, vd, vs, accel_n, inv_mass[i], radius[i], 0.0, prm, hist[q], state[q] != IDLE, correct_timing,
+                    dt, extended,
+                )
+                e_friction += dfr
+                e_adhesion += dadh
+                if not acting:
                     state[q] = IDLE
-                continue
-            vs = sub(_point_velocity(v, w, i, li, nk), vwall)
-            vd = vs
-            accel_n = 0.0
-            if correct_timing:
-                vd = sub(_predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, i, li, nk, spin),
-                         vwall)
-                accel_n = inv_mass[i] * dot(load(f_prev, i), nk)
-            f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
-                h, nk, vd, vs, accel_n, inv_mass[i], radius[i], 0.0, prm, hist[q], state[q] != IDLE, correct_timing,
-                dt,
-            )
-            e_friction += dfr
-            e_adhesion += dadh
-            if not acting:
-                state[q] = IDLE
-                continue
-            e_normal += dn
-            e_tangential += dtan
-            e_stored += stored
-            e_wall += dot(f, vwall) * dt
-            if record:
-                _write_report(report, q, h, fn_elastic, fn_damping, f)
-            _add(buf, tbuf, i, f, li, cross(nk, f), 1.0)
-            if prm[MU_ROLL] > 0.0:
-                torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, wall_pairs[q, 1],
-                                                    nk, dot(f, nk), h, prm, hist[q], dt, load(wall_omega, k))
-                e_stored += spring
-                e_rolling += released
-                for a in range(3):
-                    tbuf[i, a] += torque[a]
-            # the centre has gone through the plane: the contact normal no longer describes the overlap
-            state[q] = ACTING
-            if h > radius[i]:
-                state[q] = CROSSED
-                if crossed_q < 0:
-                    crossed_q = np.int64(q)
-            if h > worst * radius[i]:
-                worst = h / radius[i]
-                worst_q = np.int64(q)
-        _store_chunk(guard, energy, c, worst, worst_q, crossed_q, e_normal, e_tangential, e_friction,
-                     e_rolling, e_adhesion, e_wall, e_stored)
+                    continue
+                e_normal += dn
+                e_tangential += dtan
+                e_stored += stored
+                e_wall += dot(f, vwall) * dt
+                if record:
+                    _write_report(report, q, h, fn_elastic, fn_damping, f)
+                _add(buf, tbuf, i, f, li, cross(nk, f), 1.0)
+                if extended and prm[MU_ROLL] > 0.0:
+                    torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i,
+                                                        wall_pairs[q, 1], nk, dot(f, nk), h, prm, hist[q], dt,
+                                                        load(wall_omega, k))
+                    e_stored += spring
+                    e_rolling += released
+                    for a in range(3):
+                        tbuf[i, a] += torque[a]
+                # the centre has gone through the plane: the contact normal no longer describes the overlap
+                state[q] = ACTING
+                if h > radius[i]:
+                    state[q] = CROSSED
+                    if crossed_q < 0:
+                        crossed_q = np.int64(q)
+                if h > worst * radius[i]:
+                    worst = h / radius[i]
+                    worst_q = np.int64(q)
+            _store_chunk(guard, energy, c, worst, worst_q, crossed_q, e_normal, e_tangential, e_friction,
+                         e_rolling, e_adhesion, e_wall, e_stored)
+
+    return ContactLoops(pair_forces, wall_forces)
+
+
+LINEAR_LOOPS = contact_loops(False)
+"""For tables whose every pair has the linear law without cohesion or rolling resistance."""
+EXTENDED_LOOPS = contact_loops(True)
+"""For any table."""
 
 
 @njit(cache=True, error_model="numpy")

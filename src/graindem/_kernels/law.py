@@ -117,7 +117,8 @@ def into_tangent_plane(u, n):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist, was_active, correct_timing, dt):
+def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist, was_active, correct_timing, dt,
+                  extended):
     """Force of one contact in this step, updating its history row in place.
 
     Parameters
@@ -135,6 +136,8 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     was_active : the contact acted in the last step (its state is not IDLE)
     correct_timing : treat first touch and separation inside a step (module docstring)
     dt : time step [s]
+    extended : some pair of the table has the Hertz-Mindlin law or cohesion; when false (a constant of the
+        compiled loop: :func:`graindem._kernels.contacts.contact_loops`) their code is left out
 
     Returns
     -------
@@ -146,7 +149,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     next step needs (FN_APPLIED, NORMAL, the spring).
     """
     zero = (0.0, 0.0, 0.0)
-    jkr = prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0
+    jkr = extended and prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0
     # a formed JKR contact ends at delta_c < 0, every other contact at h = 0: ``gap`` is the way to that end
     threshold = jkr_end_overlap(r_i, r_j, prm) if jkr and was_active else 0.0
     gap = h - threshold
@@ -168,14 +171,14 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     if b <= a or (not correct_timing and gap <= 0.0):
         released, broken = 0.0, 0.0
         if was_active:
-            released, broken = open_contact(hist, prm, r_i, r_j)
+            released, broken = open_contact(hist, prm, r_i, r_j, extended)
         return zero, False, False, 0.0, 0.0, released, broken, 0.0, 0.0, 0.0
 
     weight = b - a
     h_mid = h + hdot_pred * dt * 0.5 * (a + b)
     m_eff = 1.0 / inv_m_eff
     holds = gap > 0.0  # the contact holds at t_n (else it acts only in the part of the cell before or after)
-    if prm[LAW] == HERTZ_MINDLIN:
+    if extended and prm[LAW] == HERTZ_MINDLIN:
         spring_mid, spring, stored, gamma, kt, c_t, cap_shift = hertz_mindlin_normal(
             h, h_mid, h + hdot_pred * dt * a, h + hdot_pred * dt * b, a > -0.5 or b < 0.5, r_i, r_j, inv_m_eff,
             prm, jkr, was_active, holds)
@@ -190,7 +193,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
         kt = prm[KT]
         c_t = prm[GAMMA_T] * m_eff
         cap_shift = 0.0  # added to the normal force for the Coulomb limit: what adhesion takes away
-    if prm[COHESION] > 0.0:
+    if extended and prm[COHESION] > 0.0:
         attraction, spring_shift, stored_shift = cohesion_terms(h_mid, h, r_i, r_j, prm[COHESION])
         spring_mid += attraction
         spring += spring_shift
@@ -294,7 +297,8 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
 # of every law in the loop slows the linear law down (the dense 8000-particle bed: a pair loop without the
 # Hertz-Mindlin, JKR, cohesion and rolling code at all took 1.21 against 1.28 ms; with that code out of line
 # 1.24 against 1.27, medians of six alternating runs), and a call costs these laws little against their square
-# roots and powers.
+# roots and powers. Even out of line, their branches cost the linear law a few per cent, so a table without
+# them gets loops compiled without them (``extended``: :func:`graindem._kernels.contacts.contact_loops`).
 @njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def hertz_mindlin_normal(h, h_mid, h_a, h_b, event, r_i, r_j, inv_m_eff, prm, jkr, was_active, holds):
     """The Hertz-Mindlin contact (with JKR adhesion when the pair has a work of adhesion) over the active
@@ -431,15 +435,16 @@ def epsd_torque(hist, w_half, w_pred, n, fn, mu_r, r_roll, k_n, i_r, eta, dt):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def open_contact(hist, prm, r_i, r_j):
-    """Forget a contact that acted in the last step and has now opened (r_j = 0: a plane). Returns the energy
+def open_contact(hist, prm, r_i, r_j, extended):
+    """Forget a contact that acted in the last step and has now opened (r_j = 0: a plane; ``extended`` as in
+    :func:`contact_force`). Returns the energy
     it takes with it [J]: what its tangential spring still held (with tension allowed the normal force, and so
     the Coulomb limit, is not zero at separation; the ledger books it as dissipated by friction, as what an
     EPSD rolling spring still held), and a JKR contact's work of separation (booked as dissipated by broken
     adhesion)."""
     released = hist[E_TANGENTIAL] + (hist[E_ROLLING] if hist.shape[0] > E_ROLLING else 0.0)
     broken = 0.0
-    if prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0:
+    if extended and prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0:
         broken = jkr_separation_work(effective_radius(r_i, r_j), prm[E_STAR], prm[WORK_OF_ADHESION])
     clear_history(hist)
     return released, broken
