@@ -2,6 +2,7 @@
 settled bed.
 
     .venv/bin/python benchmarks/profile_step.py [--particles 8000] [--threads 1] [--warm 3000] [--steps 1000]
+                                                [--energy-ledger]
 
 First the settle case runs ``--warm`` steps; then, for ``--steps`` more, every kernel the step calls is timed
 (wrapped where :mod:`graindem.simulation` calls it: the wrapper's own cost, well under a microsecond a call,
@@ -106,14 +107,16 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--warm", type=int, default=3000)
     parser.add_argument("--steps", type=int, default=1000)
+    parser.add_argument("--energy-ledger", action="store_true", help="keep the ledger (off, as in graindem bench)")
     args = parser.parse_args()
-    sim = settle.generate(args.particles).simulation(threads=args.threads)
+    sim = settle.generate(args.particles).simulation(threads=args.threads, energy_ledger=args.energy_ledger)
     sim.run(args.warm)
     pair_forces = sim._loops.pair_forces
     builds = sim.neighbors.builds
     ms = profile_steps(sim, args.steps)
-    print(f"N={args.particles}, {args.threads} thread(s), steps {args.warm}-{args.warm + args.steps} "
-          f"({sim.neighbors.builds - builds} rebuilds): {ms.pop('step'):.3f} ms a step")
+    print(f"N={args.particles}, {args.threads} thread(s), energy ledger {'on' if sim.ledger else 'off'}, "
+          f"steps {args.warm}-{args.warm + args.steps} ({sim.neighbors.builds - builds} rebuilds): "
+          f"{ms.pop('step'):.3f} ms a step")
     for name, value in sorted(ms.items(), key=lambda kv: (kv[0].startswith("rebuild:"), -kv[1])):
         print(f"  {name:26s} {value:.4f} ms a step")
     sim.run(max(0, settle.STEPS - sim.step_count))

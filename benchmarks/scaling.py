@@ -4,8 +4,8 @@
 
 Writes scaling.json and scaling.png (particle-steps per second and nanoseconds per particle-step against
 N, for 1 and 2 threads; array memory per particle). Each point is one run of graindem's own bench
-(:func:`graindem.experiments.bench.run_graindem`), in a fresh process per thread count so that the
-thread pool is set once.
+(:func:`graindem.experiments.bench.run_graindem`: without the energy ledger, as the bench), in a fresh process
+per thread count so that the thread pool is set once.
 """
 
 from __future__ import annotations

@@ -49,6 +49,8 @@ def _parser() -> argparse.ArgumentParser:
     ben.add_argument("--threads", type=int, default=1, choices=(1, 2), help="threads (LAMMPS: MPI ranks)")
     ben.add_argument("--peer", choices=("lammps",), help="run this peer code on the same case, alternating")
     ben.add_argument("--repeats", type=int, default=3, help="runs of each code (default 3)")
+    ben.add_argument("--energy-ledger", action="store_true",
+                     help="keep graindem's energy ledger (off by default: the peer books no energy either)")
     ben.add_argument("--json", help="write the numbers to this JSON file")
     return parser
 
@@ -101,7 +103,7 @@ def _dispatch(args: argparse.Namespace) -> int:
         from .experiments.bench import bench, format_record
         from .io import atomic_write_json
 
-        record = bench(args.case, args.steps, args.threads, args.peer, args.repeats)
+        record = bench(args.case, args.steps, args.threads, args.peer, args.repeats, args.energy_ledger)
         print(format_record(record))
         if args.json:
             atomic_write_json(args.json, record)

@@ -199,8 +199,9 @@ def contact_statistics(sim) -> dict:
 
 class ThermoCsv(Observer):
     """``thermo.csv``, the run's log: step, time, particles, contacts, mean coordination, kinetic and
-    rotational energy, the energy ledger, the largest overlap over radius, the force on each wall and its
-    torque about the wall's centre, and the wall-clock speed since the last row (particle-steps per second)."""
+    rotational energy, the energy ledger (empty, NaN, but for the kinetic and rotational energy, when the
+    simulation keeps none), the largest overlap over radius, the force on each wall and its torque about the
+    wall's centre, and the wall-clock speed since the last row (particle-steps per second)."""
 
     def __init__(self, path: str | Path, n_walls: int, every: int = 1, interval: float | None = None):
         super().__init__(every, interval)
@@ -218,13 +219,15 @@ class ThermoCsv(Observer):
 
     def fire(self, sim) -> None:
         stats = contact_statistics(sim)
-        ledger = sim.energy_ledger()
+        ledger = sim.energy_ledger() if sim.ledger else {
+            "kinetic": sim.particles.kinetic_energy(), "rotational": sim.particles.rotational_energy()}
         now = time.perf_counter()
         clock, step = self._clock
         speed = len(sim.particles) * (sim.step_count - step) / (now - clock) if sim.step_count > step else 0.0
         self._clock = (now, sim.step_count)
         row = [sim.step_count, sim.time, len(sim.particles), stats["pair_contacts"], stats["wall_contacts"],
-               stats["mean_coordination"], *(ledger[k] for k in EnergyCsv.KEYS), stats["max_overlap_ratio"],
+               stats["mean_coordination"], *(ledger.get(k, math.nan) for k in EnergyCsv.KEYS),
+               stats["max_overlap_ratio"],
                *stats["wall_force"].ravel(), *stats["wall_torque"].ravel(), speed]
         self.series.write(np.array([row]))
 

@@ -1,7 +1,8 @@
 """``graindem plot DIR``: PNG figures of a run's thermo log (``thermo.csv``).
 
 ``energies.png``: kinetic, rotational, elastic and potential energy (relative to its start) and the
-energy dissipated so far, with their total, against time; ``coordination.png``: mean coordination and
+energy dissipated so far, with their total, against time (kinetic and rotational alone for a run without the
+energy ledger); ``coordination.png``: mean coordination and
 the largest overlap over radius against time.
 """
 
@@ -47,11 +48,13 @@ def plot_run(directory: str | Path) -> list[Path]:
     curves = {"kinetic": d["kinetic"], "rotational": d["rotational"], "elastic": d["elastic"],
               "potential - initial": d["potential"] - d["potential"][0], "dissipated": dissipated,
               "total - initial potential": d["total"] - d["potential"][0]}
+    ledger = not np.all(np.isnan(d["total"]))  # a run without the ledger logs only the energy in motion
     for label, values in curves.items():
-        ax.plot(t, values, "k--" if label.startswith("total") else "-", label=label)
+        if ledger or label in ("kinetic", "rotational"):
+            ax.plot(t, values, "k--" if label.startswith("total") else "-", label=label)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("energy [J]")
-    ax.set_title("energy ledger", fontsize=10)
+    ax.set_title("energy ledger" if ledger else "energy in motion (the run kept no energy ledger)", fontsize=10)
     ax.legend(fontsize=8)
     energies = directory / "energies.png"
     save_figure(fig, energies)

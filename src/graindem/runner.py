@@ -132,7 +132,7 @@ def run_scenario(scenario: Scenario | None, out_dir: str | Path, *, allow_unphys
                 "kinetic_energy_J": sim.particles.kinetic_energy(),
                 "rotational_energy_J": sim.particles.rotational_energy(),
                 "momentum_kg_m_per_s": sim.particles.momentum().tolist(),
-                "energy_ledger_J": sim.energy_ledger(),
+                "energy_ledger_J": sim.energy_ledger() if sim.ledger else None,
             },
             "warnings": sim.warnings,
         }

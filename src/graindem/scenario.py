@@ -55,6 +55,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "correct_contact_timing": Key(
             "bool", "treat first touch and separation inside a step (second order); false = the LAMMPS scheme",
             True),
+        "energy_ledger": Key("bool", "book where the energy goes (energy.csv, the ledger of thermo.csv, the energy "
+                                     "guard); false: the same trajectory with about a tenth less work in the contact "
+                                     "loops of a dense bed, and no energy.csv", True),
         "allow_unphysical": Key("bool", "log unphysical contacts instead of stopping", False),
         "allow_large_dt": Key("bool", "accept dt > t_c/3", False),
         "max_overlap_fraction": Key("float", "stop when an overlap exceeds this fraction of the smaller radius",
@@ -361,6 +364,7 @@ class Scenario:
             wall_displacement=self.wall_displacement,
             shear_rate=sim["shear_rate"],
             reorder_every=sim["reorder_every"],
+            energy_ledger=sim["energy_ledger"],
         )
 
     def contact_law(self) -> ContactLaw:
@@ -399,6 +403,11 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
             raise InputError(f"unknown section '{name}'.{_suggest(name, SCHEMA)}", key=name)
     tables = {name: _table(data.get(name, {}), SCHEMA[name], name) for name in TABLES}
     _one_of(tables["simulation"], ("duration", "steps"), "simulation", "how long to run")
+    if not tables["simulation"]["energy_ledger"]:
+        if data.get("output", {}).get("energy"):
+            raise InputError("energy.csv is the energy ledger, which simulation.energy_ledger = false turns off: "
+                             "set one of them to the other's value", key="output.energy")
+        tables["output"]["energy"] = False
     contact = tables["contact"]
     materials = _materials(data.get("material", []))
     if contact["model"] == "hertz_mindlin":

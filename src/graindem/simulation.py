@@ -30,12 +30,10 @@ from ._kernels.contacts import (
     ACTING,
     DISSIPATED_ADHESION,
     DISSIPATED_ROLLING,
-    EXTENDED_LOOPS,
     FN_DAMPING,
     FN_ELASTIC,
     FORCE,
     IDLE,
-    LINEAR_LOOPS,
     NENERGY,
     NGUARD,
     NREPORT,
@@ -43,6 +41,7 @@ from ._kernels.contacts import (
     STORED,
     WALL_WORK,
     balanced_bounds,
+    contact_loops,
     rolling_work,
     worst_contact,
     worst_overlap,
@@ -345,6 +344,11 @@ class Simulation:
         the particles' order decays towards random and the contact loops slow down. The particles keep
         their ``ids``; ``particles`` and the arrays of this class are in the current order, outputs in the
         order of ids. Only the order of sums changes (the last bits of the forces).
+    energy_ledger : book where the energy goes (:meth:`energy_ledger`: dissipation by kind, elastic energy,
+        the work of walls) and stop a run whose total grows (the energy guard). False leaves the ledger's
+        arithmetic out of the contact loops (about a tenth of their time on a dense bed) for runs that read no
+        energies, as LAMMPS books none unless asked; the trajectory is the same bits, the guards on overlaps and
+        non-finite states still watch the run, and :meth:`energy_ledger` raises.
     """
 
     def __init__(
@@ -369,6 +373,7 @@ class Simulation:
         wall_displacement: dict | None = None,
         shear_rate: float = 0.0,
         reorder_every: int = 0,
+        energy_ledger: bool = True,
     ):
         self.particles = particles
         self.walls = walls if walls is not None else Walls.create()
@@ -381,6 +386,8 @@ class Simulation:
             raise InputError(f"must be one of {', '.join(INTEGRATORS)}; got {integrator!r}", key="integrator")
         self.integrator = integrator
         self.correct_contact_timing = bool(correct_contact_timing) and integrator == "velocity_verlet"
+        self.ledger = bool(energy_ledger)
+        """Whether the energy ledger is kept (the ``energy_ledger`` parameter)."""
         if not 0.0 < max_overlap_fraction:
             raise InputError("must be > 0", key="max_overlap_fraction")
         self.max_overlap_fraction = float(max_overlap_fraction)
@@ -415,7 +422,8 @@ class Simulation:
         # energy ledger: dissipation summed over every force evaluation (each covers one step, centred on
         # it); the first and the last count half, so the ledger at t_n is second order
         self._dissipation_sum = np.zeros(STORED)
-        self._dissipation_first: np.ndarray | None = None
+        # the first evaluation's dissipation, which the ledger counts half; zeros throughout without the ledger
+        self._dissipation_first: np.ndarray | None = None if self.ledger else np.zeros(STORED)
         self._dissipation_last = np.zeros(STORED)
         self._elastic_energy = 0.0
         self._bounds = np.zeros(self.threads + 1, np.int64)
@@ -426,7 +434,7 @@ class Simulation:
         # the contact loops compiled without the Hertz-Mindlin law, cohesion and rolling resistance when no pair
         # has them (the same forces, faster)
         extended = bool(np.any(hertz) or np.any(self.table[:, :, COHESION] > 0.0) or self._rolling)
-        self._loops = EXTENDED_LOOPS if extended else LINEAR_LOOPS
+        self._loops = contact_loops(extended, self.ledger)
         self._adhesion_range = _adhesion_range(self.table, float(everyone.radius.max(initial=0.0)))
 
         # walls whose point follows a table of displacements (piecewise linear in time) from where they start
@@ -489,7 +497,7 @@ class Simulation:
         # the energy guard needs an integrator that does not create energy by itself: forward Euler does in every
         # oscillation (kept for time-step studies). What moving walls, driven particles and sheared boundaries
         # bring in is booked in the ledger (wall_work), so the guard watches those runs too.
-        self._energy_guard = self.integrator != "euler"
+        self._energy_guard = self.integrator != "euler" and self.ledger
         self._reported: set[tuple] = set()  # (i, j, crossed) already logged
         self._inserted_energy = 0.0
         self.inlet_state: dict[str, float] = {}
@@ -499,7 +507,7 @@ class Simulation:
         self._compute_forces(correct_timing=False, record=True)
         self._recorded_at = 0
         self._check_contacts(*self._last_guard)
-        self._energy_start = self.energy_ledger()
+        self._energy_start = self.energy_ledger() if self.ledger else None
         self._energy_scale = 0.0
 
     # ---------------------------------------------------------------- set-up checks
@@ -667,6 +675,8 @@ class Simulation:
                     self._wall_energy, c.reporting() if record else _NO_REPORT, record)
         total_forces(f_pool, t_pool, first, p.mass, self.inv_mass, self.gravity)
         self._last_guard = (worst_contact(self._guard), worst_contact(self._wall_guard))
+        if not self.ledger:
+            return
         energy = (self._energy + self._wall_energy).sum(axis=0)
         if self._rolling:
             # the force loops booked what EPSD springs gave up; here the work of every rolling torque
@@ -1001,6 +1011,7 @@ class Simulation:
             "clock": np.array([self.time, float(self.step_count), self.dt]),
             "dissipation": np.stack([self._dissipation_sum, self._dissipation_first, self._dissipation_last]),
             "elastic_energy": np.array(self._elastic_energy),
+            "energy_ledger": np.array(self.ledger),
             "inserted_energy": np.array(self._inserted_energy),
             "reordered_at": np.array(self._reordered_at),
         })
@@ -1010,6 +1021,9 @@ class Simulation:
     def load_state(self, state: dict[str, NDArray]) -> None:
         """Continue from a checkpoint's state: afterwards the simulation steps exactly as the one that
         wrote it would have (bit for bit with the same number of threads)."""
+        if self.ledger and not bool(state.get("energy_ledger", True)):
+            raise InputError("the checkpoint was written without the energy ledger, which cannot book what was "
+                             "dissipated before it: continue it with energy_ledger = false", key="energy_ledger")
         held = len(state["particles.radius"])
         if held < len(self.particles):
             raise InputError(f"the checkpoint holds {held} particles, the scenario {len(self.particles)}",
@@ -1066,7 +1080,10 @@ class Simulation:
         contacts, brought in by added particles (``inserted``) and by moving walls through their contacts
         (``wall_work``), and the total (all but ``inserted`` and ``wall_work``, minus them), which is
         constant to the integrator's accuracy while nothing else feeds
-        energy in."""
+        energy in. Raises RuntimeError for a simulation made without the ledger."""
+        if not self.ledger:
+            raise RuntimeError("This simulation keeps no energy ledger (energy_ledger = false): make it with "
+                               "energy_ledger = true to read where the energy goes.")
         p = self.particles
         free = ~p.fixed
         dissipated = self._dissipation_sum - 0.5 * (self._dissipation_first + self._dissipation_last)
@@ -1096,6 +1113,7 @@ class Simulation:
             "dimension": self.dimension,
             "integrator": self.integrator,
             "correct_contact_timing": self.correct_contact_timing,
+            "energy_ledger": self.ledger,
             "dt": self.dt,
             "gravity": self.gravity.tolist(),
             "particles": len(self.particles),

@@ -4,7 +4,8 @@ threads (with another number, contact forces are summed in another order: last b
 import numpy as np
 import pytest
 
-from graindem._kernels.contacts import ACTING_COST, EXTENDED_LOOPS, IDLE, LINEAR_LOOPS, balanced_bounds
+from graindem import InputError
+from graindem._kernels.contacts import ACTING_COST, IDLE, balanced_bounds, contact_loops
 from graindem.experiments import settle
 
 
@@ -24,8 +25,8 @@ def test_linear_loops_equal_the_extended_ones_on_a_linear_table():
     simulation whose pairs have none of them takes, give the same bits as the loops that have them (the bed
     settles on the five walls, with friction: both loops run, with sticking, sliding and opening contacts)."""
     sims = [settle.generate(2000).simulation() for _ in range(2)]
-    assert sims[0]._loops is LINEAR_LOOPS
-    sims[1]._loops = EXTENDED_LOOPS
+    assert sims[0]._loops is contact_loops(extended=False, ledger=True)
+    sims[1]._loops = contact_loops(extended=True, ledger=True)
     for sim in sims:
         sim.run(600)
     assert np.count_nonzero(sims[0].wall_contacts.state) > 0
@@ -33,6 +34,35 @@ def test_linear_loops_equal_the_extended_ones_on_a_linear_table():
         assert np.array_equal(getattr(sims[0].particles, name), getattr(sims[1].particles, name)), name
     assert np.array_equal(sims[0].pairs.history, sims[1].pairs.history)
     assert np.array_equal(sims[0].wall_contacts.history, sims[1].wall_contacts.history)
+
+
+def test_a_run_without_the_energy_ledger_follows_the_same_trajectory():
+    """Without the ledger the contact loops leave its arithmetic out; the forces are the same but for the last
+    bit where the compiler then fuses a multiply and an add that the ledger's products kept apart (first seen
+    after about 100 steps of this bed, at 2e-16 of the largest force). Over 1,500 steps of settling such
+    differences grow to ~1e-15 m (measured: 7e-15 m after 1,500 steps of the 8,000 bed), far below what a
+    missing or wrong force term would move (a 1e-12 relative error in one contact's force, over its ~30-step
+    collision, moves the particles ~1e-12 of the overlap); the tolerance, 1e-12 m, lies between the two."""
+    sims = [settle.generate(2000).simulation(energy_ledger=ledger) for ledger in (True, False)]
+    for sim in sims:
+        sim.run(1500)
+    on, off = sims
+    assert np.count_nonzero(off.pairs.state) > 300  # a fifth of the particles in contact
+    np.testing.assert_allclose(off.particles.position, on.particles.position, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(off.particles.velocity, on.particles.velocity, rtol=0,
+                               atol=1e-12 * np.abs(on.particles.velocity).max() / 1e-5)
+    assert off.summary()["energy_ledger"] is False
+    with pytest.raises(RuntimeError, match="energy_ledger = true"):
+        off.energy_ledger()
+    # a checkpoint without the ledger cannot start one: what was dissipated before it is not known
+    again = settle.generate(2000).simulation()
+    with pytest.raises(InputError) as info:
+        again.load_state(off.state())
+    assert info.value.key == "energy_ledger"
+    # the other way, the ledger is dropped
+    quiet = settle.generate(2000).simulation(energy_ledger=False)
+    quiet.load_state(on.state())
+    quiet.run(10)
 
 
 @pytest.mark.parametrize("chunks", [1, 2, 3, 8])

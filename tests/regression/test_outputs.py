@@ -9,6 +9,7 @@ import h5py
 import numpy as np
 import pytest
 
+from graindem import InputError
 from graindem.cli import main
 from graindem.observers import ContactCsv, Observer
 from graindem.particles import Particles
@@ -148,6 +149,23 @@ def test_thermo_log_and_plot(box_run, capsys):
     assert main(["plot", str(box_run)]) == 0
     for name in ("energies.png", "coordination.png"):
         assert (box_run / name).stat().st_size > 10_000
+
+
+def test_a_run_without_the_energy_ledger_logs_the_energy_in_motion_only(tmp_path, capsys):
+    data = _box({"every": 500}, duration=0.02)
+    data["simulation"]["energy_ledger"] = False
+    summary = run_scenario(parse_scenario(data), tmp_path)
+    assert summary["output"]["energy"] is False and not (tmp_path / "energy.csv").exists()
+    assert summary["final"]["energy_ledger_J"] is None and summary["simulation"]["energy_ledger"] is False
+    thermo = read_series(tmp_path / "thermo.csv")
+    assert np.all(np.isfinite(thermo["kinetic"])) and np.all(np.isfinite(thermo["rotational"]))
+    assert np.all(np.isnan(thermo["total"])) and np.all(np.isnan(thermo["dissipated_friction"]))
+    assert main(["plot", str(tmp_path)]) == 0
+    # asking for the ledger's file without the ledger is refused before the run, naming the key
+    data["output"]["energy"] = True
+    with pytest.raises(InputError) as info:
+        parse_scenario(data)
+    assert info.value.key == "output.energy"
 
 
 def test_interval_trigger_fires_once_per_interval_of_simulated_time(tmp_path):

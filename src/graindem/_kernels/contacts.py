@@ -14,6 +14,7 @@ and ``-l_j n x F`` on j.
 
 import math
 from collections.abc import Callable
+from functools import cache
 from typing import NamedTuple
 
 import numpy as np
@@ -210,13 +211,26 @@ class ContactLoops(NamedTuple):
     wall_forces: Callable
 
 
-def contact_loops(extended: bool) -> ContactLoops:
-    """The pair and wall contact loops compiled for a parameter table with (``extended``) or without any pair of
-    the Hertz-Mindlin law, cohesion or rolling resistance. ``extended`` is a constant of the compiled code (a
-    closure variable: Numba freezes it and caches each version apart), so the loops for linear tables leave
-    those laws out entirely: the code of a branch never taken still costs the linear law registers and
-    spills (the dense 8,000-particle bed: a pair loop of 1.061 against 1.118 ms, two alternating runs of three,
-    bit-identical). Use :data:`LINEAR_LOOPS` and :data:`EXTENDED_LOOPS`, built once."""
+def contact_loops(extended: bool, ledger: bool) -> ContactLoops:
+    """The pair and wall contact loops compiled for one kind of run; each flag is a constant of the compiled code
+    (a closure variable: Numba freezes it and caches each version apart), so what a run does not need is left out
+    of its loops entirely, not branched over: a branch never taken still costs the code around it registers.
+
+    extended : some pair of the parameter table has the Hertz-Mindlin law, cohesion or rolling resistance.
+        Without them, the dense 8,000-particle bed's pair loop takes 1.061 against 1.118 ms (two alternating
+        runs of three), bit-identical.
+    ledger : the loops book the energy (dissipation by kind, elastic energy, the work of walls and driven
+        particles) into ``energy``; without, they leave it at zero, and the forces, histories and states are the
+        same bits: the ledger's arithmetic, which only the energy sums read, is left out (the same bed: 0.957
+        against 1.061 ms a pair loop with both flags off, two alternating runs of three).
+
+    Built once per pair of flags; compiled at the first call."""
+    return _compiled_loops(bool(extended), bool(ledger))
+
+
+@cache
+def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
+    """:func:`contact_loops`, once per pair of flags (given in this order, as bools)."""
 
     # parallel=True also for one thread: the outlined loop of a parallel region compiles to faster code here
     # (measured 1.9 against 2.6 ms per step on the dense 8000-particle bed), and with OpenMP a region costs
@@ -238,11 +252,12 @@ def contact_loops(extended: bool) -> ContactLoops:
         force and torque buffers of slot (first + c) % (C + 1) of f_pool, t_pool (C + 1, n, 3), which it first clears
         (:func:`chunk_buffer`; the slot left out holds the previous step's total, which the law reads as f_prev,
         t_prev). guard (C, NGUARD) receives per chunk the largest h / min(R_i, R_j), the pair holding it, and the first
-        pair marked CROSSED (-1); energy (C, NENERGY) the chunk's energy sums; period (3,): box lengths of periodic axes
-        [m] (0 elsewhere), along which the separation is the one to the nearest image; shear (2,): Lees-Edwards offset
-        [m] and velocity [m/s] along x of the images one period up along y (zeros without shear). A contact with such an
-        image is driven by the moving boundary: its work, k shear[1] F_x dt, is booked as WALL_WORK, as is the work of a
-        fixed particle (zero inverse mass) that moves or turns, f . v_c dt with v_c its contact point's velocity. live
+        pair marked CROSSED (-1); energy (C, NENERGY) the chunk's energy sums (zeros without ``ledger``); period
+        (3,): box lengths of periodic axes [m] (0 elsewhere), along which the separation is the one to the nearest
+        image; shear (2,): Lees-Edwards offset [m] and velocity [m/s] along x of the images one period up along y
+        (zeros without shear). A contact with such an image is driven by the moving boundary: its work, k shear[1]
+        F_x dt, is booked as WALL_WORK, as is the work of a fixed particle (zero inverse mass) that moves or turns,
+        f . v_c dt with v_c its contact point's velocity. live
         (P,) uint32 is work space: the pairs each chunk hands to the law. With ``record``, each acting pair's row of
         report (P, NREPORT) receives what it did (a report of no rows will do without).
         """
@@ -296,8 +311,9 @@ def contact_loops(extended: bool) -> ContactLoops:
                     if state[p] != IDLE:
                         released, broken = open_contact(hist[p], table[material[i], material[j]], radius[i], radius[j],
                                                         extended)
-                        e_friction += released
-                        e_adhesion += broken
+                        if ledger:
+                            e_friction += released
+                            e_adhesion += broken
                         state[p] = IDLE
                     continue
                 d = math.sqrt(d2)
@@ -321,21 +337,23 @@ def contact_loops(extended: bool) -> ContactLoops:
                     h, n, vd, vs, accel_n, inv_sum, radius[i], radius[j], prm, hist[p], state[p] != IDLE,
                     correct_timing, dt, extended,
                 )
-                e_friction += dfr
-                e_adhesion += dadh
+                if ledger:
+                    e_friction += dfr
+                    e_adhesion += dadh
                 if not acting:
                     state[p] = IDLE
                     continue
-                e_normal += dn
-                e_tangential += dtan
-                e_stored += stored
-                e_shear += boundary[0] * f[0] * dt
-                # a fixed particle moves (and turns) as it is told, like a wall: the work it does through the contact
-                # is brought in from outside, f . (its contact point's velocity) dt
-                if inv_mass[i] == 0.0:
-                    e_shear -= dot(f, _point_velocity(v, w, i, li, n)) * dt
-                elif inv_mass[j] == 0.0:
-                    e_shear += dot(f, _point_velocity(v, w, j, -lj, n)) * dt
+                if ledger:
+                    e_normal += dn
+                    e_tangential += dtan
+                    e_stored += stored
+                    e_shear += boundary[0] * f[0] * dt
+                    # a fixed particle moves (and turns) as it is told, like a wall: the work it does through the
+                    # contact is brought in from outside, f . (its contact point's velocity) dt
+                    if inv_mass[i] == 0.0:
+                        e_shear -= dot(f, _point_velocity(v, w, i, li, n)) * dt
+                    elif inv_mass[j] == 0.0:
+                        e_shear += dot(f, _point_velocity(v, w, j, -lj, n)) * dt
                 if record:
                     _write_report(report, p, h, fn_elastic, fn_damping, f)
                 nxf = cross(n, f)
@@ -344,8 +362,9 @@ def contact_loops(extended: bool) -> ContactLoops:
                 if extended and prm[MU_ROLL] > 0.0:
                     torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n,
                                                         dot(f, n), h, prm, hist[p], dt, (0.0, 0.0, 0.0))
-                    e_stored += spring
-                    e_rolling += released
+                    if ledger:
+                        e_stored += spring
+                        e_rolling += released
                     for k in range(3):
                         tbuf[i, k] += torque[k]
                         tbuf[j, k] -= torque[k]
@@ -410,8 +429,9 @@ def contact_loops(extended: bool) -> ContactLoops:
                 if h <= -cut or inv_mass[i] == 0.0:
                     if state[q] != IDLE:
                         released, broken = open_contact(hist[q], prm, radius[i], 0.0, extended)
-                        e_friction += released
-                        e_adhesion += broken
+                        if ledger:
+                            e_friction += released
+                            e_adhesion += broken
                         state[q] = IDLE
                     continue
                 vs = sub(_point_velocity(v, w, i, li, nk), vwall)
@@ -425,15 +445,17 @@ def contact_loops(extended: bool) -> ContactLoops:
                     h, nk, vd, vs, accel_n, inv_mass[i], radius[i], 0.0, prm, hist[q], state[q] != IDLE, correct_timing,
                     dt, extended,
                 )
-                e_friction += dfr
-                e_adhesion += dadh
+                if ledger:
+                    e_friction += dfr
+                    e_adhesion += dadh
                 if not acting:
                     state[q] = IDLE
                     continue
-                e_normal += dn
-                e_tangential += dtan
-                e_stored += stored
-                e_wall += dot(f, vwall) * dt
+                if ledger:
+                    e_normal += dn
+                    e_tangential += dtan
+                    e_stored += stored
+                    e_wall += dot(f, vwall) * dt
                 if record:
                     _write_report(report, q, h, fn_elastic, fn_damping, f)
                 _add(buf, tbuf, i, f, li, cross(nk, f), 1.0)
@@ -441,8 +463,9 @@ def contact_loops(extended: bool) -> ContactLoops:
                     torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i,
                                                         wall_pairs[q, 1], nk, dot(f, nk), h, prm, hist[q], dt,
                                                         load(wall_omega, k))
-                    e_stored += spring
-                    e_rolling += released
+                    if ledger:
+                        e_stored += spring
+                        e_rolling += released
                     for a in range(3):
                         tbuf[i, a] += torque[a]
                 # the centre has gone through the plane: the contact normal no longer describes the overlap
@@ -458,12 +481,6 @@ def contact_loops(extended: bool) -> ContactLoops:
                          e_rolling, e_adhesion, e_wall, e_stored)
 
     return ContactLoops(pair_forces, wall_forces)
-
-
-LINEAR_LOOPS = contact_loops(False)
-"""For tables whose every pair has the linear law without cohesion or rolling resistance."""
-EXTENDED_LOOPS = contact_loops(True)
-"""For any table."""
 
 
 @njit(cache=True, error_model="numpy")

@@ -40,18 +40,19 @@ def process_age() -> float:
         return math.nan
 
 
-def run_graindem(n: int, steps: int, threads: int, trace_memory: bool = False) -> dict:
+def run_graindem(n: int, steps: int, threads: int, trace_memory: bool = False, energy_ledger: bool = False) -> dict:
     """One run of graindem on the settle case of size n; with ``trace_memory`` the peak of the arrays
     (``peak_memory_bytes``, traced by tracemalloc from before the case is built). The tracer hooks every
     allocation and slows the loop (by 9-10 % at N = 8,000), so a traced run's throughput is not the one
-    compared."""
+    compared. Without ``energy_ledger`` graindem books no energy, as the peer's deck books none (the same
+    trajectory: :class:`graindem.simulation.Simulation`)."""
     # load the kernels first (from the cache, or compiled) on the smallest case, so that the traced peak is
     # that of the arrays, not of unpickling machine code
-    settle.generate(min(settle.LAYOUTS)).simulation(threads=threads).run(2)
+    settle.generate(min(settle.LAYOUTS)).simulation(threads=threads, energy_ledger=energy_ledger).run(2)
     if trace_memory:
         tracemalloc.start()
     case = settle.generate(n)
-    sim = case.simulation(threads=threads)
+    sim = case.simulation(threads=threads, energy_ledger=energy_ledger)
     loop_start_after_launch = process_age()
     start = time.perf_counter()
     sim.run(steps)
@@ -67,6 +68,7 @@ def run_graindem(n: int, steps: int, threads: int, trace_memory: bool = False) -
         "particles": n,
         "steps": steps,
         "threads": threads,
+        "energy_ledger": energy_ledger,
         "loop_seconds": loop,
         "particle_steps_per_s": n * steps / loop,
         "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
@@ -113,8 +115,10 @@ def run_lammps(case: settle.SettleCase, steps: int, ranks: int, workdir: Path, l
             "series": {"step": [int(row[0]) for row in thermo], "kinetic_energy": [float(row[2]) for row in thermo]}}
 
 
-def bench(case_name: str, steps: int, threads: int, peer: str | None, repeats: int) -> dict:
-    """Run graindem (and the peer), alternating, ``repeats`` times; return the JSON record."""
+def bench(case_name: str, steps: int, threads: int, peer: str | None, repeats: int,
+          energy_ledger: bool = False) -> dict:
+    """Run graindem (and the peer), alternating, ``repeats`` times; return the JSON record. graindem keeps
+    its energy ledger only with ``energy_ledger`` (:func:`run_graindem`)."""
     if case_name not in CASES:
         raise InputError(f"unknown case {case_name!r}; choose one of {', '.join(CASES)}", key="--case")
     if threads not in (1, 2):
@@ -134,11 +138,11 @@ def bench(case_name: str, steps: int, threads: int, peer: str | None, repeats: i
         if lmp:
             write_lammps_case(settle.generate(n), workdir)
         for _ in range(repeats):
-            ours.append(run_graindem(n, steps, threads))
+            ours.append(run_graindem(n, steps, threads, energy_ledger=energy_ledger))
             if lmp:
                 theirs.append(run_lammps(settle.generate(n), steps, threads, workdir, lmp))
     # the memory from one more run, traced (untimed: the tracer slows the loop)
-    traced = run_graindem(n, steps, threads, trace_memory=True)
+    traced = run_graindem(n, steps, threads, trace_memory=True, energy_ledger=energy_ledger)
     record = dict(sorted(ours, key=lambda r: r["particle_steps_per_s"])[len(ours) // 2])
     record["peak_memory_bytes"] = traced["peak_memory_bytes"]
     record["peak_rss_bytes"] = max(r["peak_rss_bytes"] for r in [*ours, traced])
@@ -159,8 +163,8 @@ def format_record(r: dict) -> str:
     """A human-readable summary of a bench record."""
     share = r["time_share"]
     lines = [
-        f"graindem settle N={r['particles']}, {r['steps']} steps, {r['threads']} thread(s), median of "
-        f"{r['repeats']}:",
+        f"graindem settle N={r['particles']}, {r['steps']} steps, {r['threads']} thread(s), energy ledger "
+        f"{'on' if r['energy_ledger'] else 'off (the peer keeps none)'}, median of {r['repeats']}:",
         f"  {r['particle_steps_per_s']:.3e} particle-steps/s (loop {r['loop_seconds']:.2f} s; the first loop "
         f"started {r['loop_start_after_launch_s']:.1f} s after launch; all: "
         + ", ".join(f"{x:.3e}" for x in r["particle_steps_per_s_all"]) + ")",
