@@ -711,13 +711,14 @@ class Simulation:
             self._compute_forces(self.correct_contact_timing, record)
             t2 = clock()
             kick(p.velocity, p.omega, self.force, self.torque, self.inv_mass, self.inv_inertia, 0.5 * dt, planar,
-                 self.threads)
+                 self.threads, bound=False)
         else:
             t1 = t0
             if self.integrator == "euler":
                 t1 = self._drift(dt)
+            # no bound: the reach it sets is read only with correct_contact_timing, that is velocity Verlet
             kick(p.velocity, p.omega, self.force, self.torque, self.inv_mass, self.inv_inertia, dt, planar,
-                 self.threads)
+                 self.threads, bound=False)
             if self.integrator == "symplectic_euler":
                 t1 = self._drift(dt)
             self._compute_forces(False, record)

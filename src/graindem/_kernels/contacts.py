@@ -4,7 +4,9 @@ Each contact updates only its own history row and state (and, in steps that reco
 that outputs read) and adds its force and torques to a force buffer. Contacts are processed in contiguous
 chunks, one per thread, each with its own buffer, so the loops have no write races;
 :func:`graindem._kernels.integrate.total_forces` then sums the buffers. With a fixed number of chunks
-the summation order, and so the result, is the same on every run.
+the summation order, and so the result, is the same on every run. The two loops are compiled in versions
+that leave out what a run does not use (the laws beyond the linear one, the energy ledger):
+:func:`contact_loops`.
 
 Geometry of a contact: the contact point is the centre of the overlap, at distance ``l_i = R_i - h/2``
 from the centre of i along -n (and ``l_j = R_j - h/2`` from j along +n; a wall has no lever arm). Its

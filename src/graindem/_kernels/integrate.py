@@ -22,8 +22,10 @@ from numba import njit, prange
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, start, stop):
-    """The kick of particles start ... stop - 1; returns their largest |v| + tau |F|/m after it [m/s]."""
+def _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, bound, start, stop):
+    """The kick of particles start ... stop - 1; with ``bound``, returns their largest |v| + tau |F|/m after it
+    [m/s] (else 0: the loop without the two square roots a particle, which LLVM unswitches, takes 21 against 31 us
+    for 8,000 particles on one thread, hot; 16 against 21 on two)."""
     nv = 2 if planar else 3
     fastest = 0.0
     for i in range(np.uint64(start), np.uint64(stop)):
@@ -38,9 +40,10 @@ def _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, star
             if planar and k < 2:
                 continue
             w[i, k] += tau * t_total[i, k] * inv_inertia[i]
-        bound = math.sqrt(v2) + tau * math.sqrt(a2)
-        if bound > fastest:
-            fastest = bound
+        if bound:
+            speed = math.sqrt(v2) + tau * math.sqrt(a2)
+            if speed > fastest:
+                fastest = speed
     return fastest
 
 
@@ -64,17 +67,17 @@ def _drift_range(x, v, dt, x_ref, start, stop):
 
 
 @njit(cache=True, error_model="numpy")
-def _kick_serial(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar):
-    return _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, 0, v.shape[0])
+def _kick_serial(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, bound):
+    return _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, bound, 0, v.shape[0])
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def _kick_chunks(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, n_chunks):
+def _kick_chunks(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, bound, n_chunks):
     n = v.shape[0]
     fastest = np.zeros(n_chunks)
     for c in prange(n_chunks):
-        fastest[c] = _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, c * n // n_chunks,
-                                 (c + 1) * n // n_chunks)
+        fastest[c] = _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, bound,
+                                 c * n // n_chunks, (c + 1) * n // n_chunks)
     return fastest.max()
 
 
@@ -93,16 +96,17 @@ def _drift_chunks(x, v, dt, x_ref, n_chunks):
     return worst.max(), finite.all()
 
 
-def kick(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, n_chunks=1):
+def kick(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, n_chunks=1, bound=True):
     """v += tau F/m and omega += tau T/I over a time tau [s], split into ``n_chunks`` contiguous ranges of
     particles for as many threads (the result does not depend on their number).
 
     Returns the largest |v| + tau |F|/m after the kick [m/s]: after the first half kick of velocity
-    Verlet, an upper bound of every speed predicted for the end of the step.
+    Verlet, an upper bound of every speed predicted for the end of the step (0 without ``bound``, for a kick
+    whose bound nothing reads).
     """
     if n_chunks == 1:
-        return _kick_serial(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar)
-    return _kick_chunks(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, n_chunks)
+        return _kick_serial(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, bound)
+    return _kick_chunks(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, bound, n_chunks)
 
 
 def drift(x, v, dt, x_ref, n_chunks=1):
