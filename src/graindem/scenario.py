@@ -56,8 +56,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
             "bool", "treat first touch and separation inside a step (second order); false = the LAMMPS scheme",
             True),
         "energy_ledger": Key("bool", "book where the energy goes (energy.csv, the ledger of thermo.csv, the energy "
-                                     "guard); false: the same trajectory with about a tenth less work in the contact "
-                                     "loops of a dense bed, and no energy.csv", True),
+                                     "guard); false: the same trajectory (to the last bits) with about a tenth less "
+                                     "work in the contact loops of a dense bed, and no energy.csv", True),
         "allow_unphysical": Key("bool", "log unphysical contacts instead of stopping", False),
         "allow_large_dt": Key("bool", "accept dt > t_c/3", False),
         "max_overlap_fraction": Key("float", "stop when an overlap exceeds this fraction of the smaller radius",

@@ -347,7 +347,8 @@ class Simulation:
     energy_ledger : book where the energy goes (:meth:`energy_ledger`: dissipation by kind, elastic energy,
         the work of walls) and stop a run whose total grows (the energy guard). False leaves the ledger's
         arithmetic out of the contact loops (about a tenth of their time on a dense bed) for runs that read no
-        energies, as LAMMPS books none unless asked; the trajectory is the same bits, the guards on overlaps and
+        energies, as LAMMPS books none unless asked. The trajectory is the same but for the last bits (the
+        compiler fuses a multiply and an add that the ledger's products kept apart), the guards on overlaps and
         non-finite states still watch the run, and :meth:`energy_ledger` raises.
     """
 
@@ -663,16 +664,18 @@ class Simulation:
         c = self.pairs
         if self.threads > 1:
             balanced_bounds(c.state, self._bounds)
-        self._loops.pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
-                    self.inv_inertia, p.material, self.table, c.history, c.state, correct_timing, self.dt,
-                    self._reach, self._adhesion_range, self._spin, self._bounds, f_pool, t_pool, first, self._guard,
-                    self._energy, self.period, self.shear, c.live, c.reporting() if record else _NO_REPORT, record)
+        loops = self._loops
+        loops.pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
+                          self.inv_inertia, p.material, self.table, c.history, c.state, correct_timing, self.dt,
+                          self._reach, self._adhesion_range, self._spin, self._bounds, f_pool, t_pool, first,
+                          self._guard, self._energy, self.period, self.shear, c.live,
+                          c.reporting() if record else _NO_REPORT, record)
         c = self.wall_contacts
-        self._loops.wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
-                    self.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge, wl.velocity,
-                    wl.omega, wl.centre, wl.material, self.table, c.history, c.state, correct_timing, self.dt,
-                    self._reach, self._adhesion_range, self._spin, f_pool, t_pool, first, self._wall_guard,
-                    self._wall_energy, c.reporting() if record else _NO_REPORT, record)
+        loops.wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
+                          self.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge, wl.velocity,
+                          wl.omega, wl.centre, wl.material, self.table, c.history, c.state, correct_timing, self.dt,
+                          self._reach, self._adhesion_range, self._spin, f_pool, t_pool, first, self._wall_guard,
+                          self._wall_energy, c.reporting() if record else _NO_REPORT, record)
         total_forces(f_pool, t_pool, first, p.mass, self.inv_mass, self.gravity)
         self._last_guard = (worst_contact(self._guard), worst_contact(self._wall_guard))
         if not self.ledger:

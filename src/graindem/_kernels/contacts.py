@@ -222,9 +222,10 @@ def contact_loops(extended: bool, ledger: bool) -> ContactLoops:
         Without them, the dense 8,000-particle bed's pair loop takes 1.061 against 1.118 ms (two alternating
         runs of three), bit-identical.
     ledger : the loops book the energy (dissipation by kind, elastic energy, the work of walls and driven
-        particles) into ``energy``; without, they leave it at zero, and the forces, histories and states are the
-        same bits: the ledger's arithmetic, which only the energy sums read, is left out (the same bed: 0.957
-        against 1.061 ms a pair loop with both flags off, two alternating runs of three).
+        particles) into ``energy``; without, they leave it at zero and the ledger's arithmetic, which only the
+        energy sums read, is left out (the same bed: 0.957 against 1.061 ms a pair loop with both flags off, two
+        alternating runs of three). The forces are then the same but for the last bit of some: a product that
+        the ledger also read is fused into a multiply-add once it has one use.
 
     Built once per pair of flags; compiled at the first call."""
     return _compiled_loops(bool(extended), bool(ledger))
