@@ -22,11 +22,10 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
 
 import numpy as np
 from numba import njit
-from profile_step import time_pair_loop  # this folder's: run as a script
+from profile_step import median_call_ms, time_pair_loop  # this folder's: run as a script
 
 from graindem.experiments import settle
 
@@ -115,17 +114,11 @@ def time_lammps_loop(sim, scan: bool, calls: int = 200, repeats: int = 7) -> flo
     live = np.zeros(len(c.index), np.uint32)
     args = (c.index, p.position, p.velocity, p.omega, p.radius, sim.inv_mass, shear, f, t, live, settle.K_N,
             2.0 / 7.0 * settle.K_N, settle.gamma_n(), settle.MU, sim.dt, scan)
-    lammps_hooke_history(*args)
-    times = []
-    for _ in range(repeats):
-        spent = 0.0
-        for _ in range(calls):
-            shear[:] = shear0
-            start = time.perf_counter()
-            lammps_hooke_history(*args)
-            spent += time.perf_counter() - start
-        times.append(spent / calls)
-    return 1e3 * float(np.median(times))
+
+    def restore():
+        shear[:] = shear0
+
+    return median_call_ms(lambda: lammps_hooke_history(*args), restore, calls, repeats)
 
 
 def main() -> None:

@@ -68,6 +68,21 @@ def profile_steps(sim, steps: int) -> dict[str, float]:
     return ms
 
 
+def median_call_ms(call, restore, calls: int = 200, repeats: int = 7) -> float:
+    """Median over ``repeats`` of the mean milliseconds of ``call()`` over ``calls`` calls, each after
+    ``restore()``, which is not timed."""
+    times = []
+    for _ in range(repeats):
+        spent = 0.0
+        for _ in range(calls):
+            restore()
+            start = time.perf_counter()
+            call()
+            spent += time.perf_counter() - start
+        times.append(spent / calls)
+    return 1e3 * float(np.median(times))
+
+
 def time_pair_loop(sim, pair_forces, calls: int = 200, repeats: int = 7) -> float:
     """Median milliseconds of one call of ``pair_forces`` (the simulation's pair loop) on the simulation's current
     state (its history and state are restored before each call, outside the timing), as in a step that records no
@@ -86,19 +101,13 @@ def time_pair_loop(sim, pair_forces, calls: int = 200, repeats: int = 7) -> floa
                     sim._reach, sim._adhesion_range, sim._spin, bounds, f_pool, t_pool, 1, sim._guard, sim._energy,
                     sim.period, sim.shear, c.live, c.report, False)
 
-    times = []
-    for _ in range(repeats):
-        spent = 0.0
-        for _ in range(calls):
-            c.history[:] = history
-            c.state[:] = state
-            start = time.perf_counter()
-            call()
-            spent += time.perf_counter() - start
-        times.append(spent / calls)
-    c.history[:] = history
-    c.state[:] = state
-    return 1e3 * float(np.median(times))
+    def restore():
+        c.history[:] = history
+        c.state[:] = state
+
+    ms = median_call_ms(call, restore, calls, repeats)
+    restore()
+    return ms
 
 
 def main() -> None:

@@ -6,7 +6,9 @@ and stops after the last step. The peer runs the same case from files graindem w
 own LAMMPS deck (``decks/settle.lammps``: gran/hooke/history, wall/gran, nve/sphere), and its throughput
 comes from LAMMPS' own "Loop time". The two codes alternate over the repeats, so that a noisy machine
 affects both alike; ratios are graindem / peer per repeat. Peak memory comes from one more graindem run
-under tracemalloc, which is not timed: the tracer hooks every allocation and would slow the loop.
+under tracemalloc, which is not timed: the tracer hooks every allocation and would slow the loop. graindem
+runs without its energy ledger, as the peer's deck books no energy (``--energy-ledger`` keeps it: about a
+tenth slower on the dense bed).
 """
 
 from __future__ import annotations
