@@ -47,7 +47,7 @@ def run_graindem(n: int, steps: int, threads: int, trace_memory: bool = False, e
     (``peak_memory_bytes``, traced by tracemalloc from before the case is built). The tracer hooks every
     allocation and slows the loop (by 9-10 % at N = 8,000), so a traced run's throughput is not the one
     compared. Without ``energy_ledger`` graindem books no energy, as the peer's deck books none (the same
-    trajectory: :class:`graindem.simulation.Simulation`)."""
+    trajectory but for the last bits: :class:`graindem.simulation.Simulation`)."""
     # load the kernels first (from the cache, or compiled) on the smallest case, so that the traced peak is
     # that of the arrays, not of unpickling machine code
     settle.generate(min(settle.LAYOUTS)).simulation(threads=threads, energy_ledger=energy_ledger).run(2)
