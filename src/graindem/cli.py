@@ -51,6 +51,9 @@ def _parser() -> argparse.ArgumentParser:
     ben.add_argument("--repeats", type=int, default=3, help="runs of each code (default 3)")
     ben.add_argument("--energy-ledger", action="store_true",
                      help="keep graindem's energy ledger (off by default: the peer books no energy either)")
+    ben.add_argument("--first-order-timing", action="store_true",
+                     help="run graindem with the peer's first-order contact timing (correct_contact_timing = false), "
+                          "to measure what the default second-order timing costs")
     ben.add_argument("--json", help="write the numbers to this JSON file")
     return parser
 
@@ -103,7 +106,8 @@ def _dispatch(args: argparse.Namespace) -> int:
         from .experiments.bench import bench, format_record
         from .io import atomic_write_json
 
-        record = bench(args.case, args.steps, args.threads, args.peer, args.repeats, args.energy_ledger)
+        record = bench(args.case, args.steps, args.threads, args.peer, args.repeats, args.energy_ledger,
+                       correct_contact_timing=not args.first_order_timing)
         print(format_record(record))
         if args.json:
             atomic_write_json(args.json, record)

@@ -9,6 +9,7 @@ import pytest
 
 from graindem.cli import main
 from graindem.experiments import settle
+from graindem.experiments.bench import bench, format_record
 from graindem.io import read_particles_csv
 
 SHARED = Path(__file__).parents[2].parent / "shared" / "bench" / "settle" / "cases"
@@ -38,3 +39,19 @@ def test_bench_json_keys(tmp_path):
         assert key in record
     assert record["particles"] == 2000 and record["steps"] == 30
     assert record["particle_steps_per_s"] > 0
+    assert record["energy_ledger"] is False and record["correct_contact_timing"] is True
+
+
+def test_bench_first_order_timing_reaches_the_simulation(monkeypatch):
+    seen = []
+    original = settle.SettleCase.simulation
+
+    def spy(case, **kwargs):
+        seen.append(kwargs["correct_contact_timing"])
+        return original(case, **kwargs)
+
+    monkeypatch.setattr(settle.SettleCase, "simulation", spy)
+    record = bench("settle-2000", 10, 1, None, 1, correct_contact_timing=False)
+    assert record["correct_contact_timing"] is False
+    assert seen and not any(seen)
+    assert "first order" in format_record(record)

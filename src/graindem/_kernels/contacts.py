@@ -87,12 +87,12 @@ def _predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, 
 
 
 @njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
-def _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n, fn, h, prm, row, dt, wall_spin):
+def _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n, fn, h, prm, hist, row, dt, wall_spin):
     """Rolling-resistance torque on i of the contact of i with j (j < 0: a wall, turning with angular
     velocity ``wall_spin``, a tuple [rad/s]) [N m], by the pair's model: the constant torque
     (:func:`graindem._kernels.law.rolling_torque`, from the spins predicted at t_n) or the EPSD spring and
-    dashpot (:func:`graindem._kernels.law.epsd_torque`). The torque is left in the history row (read by
-    :func:`rolling_work`). Returns (torque, the EPSD spring's energy [J], what it gave up [J])."""
+    dashpot (:func:`graindem._kernels.law.epsd_torque`). The torque is left in row ``row`` of the history
+    ``hist`` (read by :func:`rolling_work`). Returns (torque, the EPSD spring's energy [J], what it gave up [J])."""
     w_pred = _spin_at(w, t_prev, inv_inertia, tau, i)
     w_half = load(w, i)
     if j < 0:
@@ -112,13 +112,13 @@ def _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n, fn, h, prm,
     released = 0.0
     if prm[ROLL_MODEL] == ROLL_EPSD:
         k_n = prm[KN] if prm[LAW] != HERTZ_MINDLIN else 2.0 * prm[E_STAR] * math.sqrt(r_roll * max(h, 0.0))
-        torque, stored, released = epsd_torque(row, w_half, w_pred, n, fn, prm[MU_ROLL], r_roll, k_n, i_r,
+        torque, stored, released = epsd_torque(hist, row, w_half, w_pred, n, fn, prm[MU_ROLL], r_roll, k_n, i_r,
                                                prm[ROLL_DAMPING], dt)
     else:
         torque = rolling_torque(w_pred, n, fn, prm[MU_ROLL], r_roll, i_eff, dt)
-    row[ROLL_APPLIED] = torque[0]
-    row[ROLL_APPLIED + 1] = torque[1]
-    row[ROLL_APPLIED + 2] = torque[2]
+    hist[row, ROLL_APPLIED] = torque[0]
+    hist[row, ROLL_APPLIED + 1] = torque[1]
+    hist[row, ROLL_APPLIED + 2] = torque[2]
     return torque, stored, released
 
 
@@ -144,9 +144,8 @@ def rolling_work(index, w, t_total, inv_inertia, material, wall_material, wall_o
             prm = table[material[i], material[j] if j >= 0 else wall_material[-1 - j]]
             if prm[MU_ROLL] <= 0.0:
                 continue
-            row = hist[q]
             wall_spin = load(wall_omega, -1 - j) if j < 0 else (0.0, 0.0, 0.0)
-            torque = (row[ROLL_APPLIED], row[ROLL_APPLIED + 1], row[ROLL_APPLIED + 2])
+            torque = (hist[q, ROLL_APPLIED], hist[q, ROLL_APPLIED + 1], hist[q, ROLL_APPLIED + 2])
             spin = _spin_at(w, t_total, inv_inertia, tau, i)
             if j >= 0:
                 spin = sub(spin, _spin_at(w, t_total, inv_inertia, tau, j))
@@ -312,8 +311,8 @@ def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
                 inv_sum = inv_mass[i] + inv_mass[j]
                 if d2 >= (rsum + cut) * (rsum + cut) or inv_sum == 0.0:
                     if state[p] != IDLE:
-                        released, broken = open_contact(hist[p], table[material[i], material[j]], radius[i], radius[j],
-                                                        extended)
+                        released, broken = open_contact(hist, p, table[material[i], material[j]], radius[i],
+                                                        radius[j], extended)
                         if ledger:
                             e_friction += released
                             e_adhesion += broken
@@ -337,7 +336,7 @@ def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
                     accel_n = dot(sub(scale(load(f_prev, i), inv_mass[i]), scale(load(f_prev, j), inv_mass[j])), n)
                 prm = table[material[i], material[j]]
                 f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
-                    h, n, vd, vs, accel_n, inv_sum, radius[i], radius[j], prm, hist[p], state[p] != IDLE,
+                    h, n, vd, vs, accel_n, inv_sum, radius[i], radius[j], prm, hist, p, state[p] != IDLE,
                     correct_timing, dt, extended,
                 )
                 if ledger:
@@ -364,7 +363,7 @@ def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
                 _add(buf, tbuf, j, f, lj, nxf, -1.0)
                 if extended and prm[MU_ROLL] > 0.0:
                     torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n,
-                                                        dot(f, n), h, prm, hist[p], dt, (0.0, 0.0, 0.0))
+                                                        dot(f, n), h, prm, hist, p, dt, (0.0, 0.0, 0.0))
                     if ledger:
                         e_stored += spring
                         e_rolling += released
@@ -428,15 +427,18 @@ def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
                 vwall = add(load(wall_velocity, k),
                             cross(load(wall_omega, k), sub(axpy(-li, nk, load(x, i)), load(wall_centre, k))))
                 cut = ((reach + tau * abs(dot(vwall, nk))) if correct_timing else 0.0) + adhesion_range
-                prm = table[material[i], wall_material[k]]
                 if h <= -cut or inv_mass[i] == 0.0:
                     if state[q] != IDLE:
-                        released, broken = open_contact(hist[q], prm, radius[i], 0.0, extended)
+                        released, broken = open_contact(hist, q, table[material[i], wall_material[k]], radius[i], 0.0,
+                                                        extended)
                         if ledger:
                             e_friction += released
                             e_adhesion += broken
                         state[q] = IDLE
                     continue
+                # the pair's row of the table is taken here, not before the test above: a view that lives across
+                # that branch keeps its reference count, two calls for every candidate
+                prm = table[material[i], wall_material[k]]
                 vs = sub(_point_velocity(v, w, i, li, nk), vwall)
                 vd = vs
                 accel_n = 0.0
@@ -445,8 +447,8 @@ def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
                                                        spin), vwall)
                     accel_n = inv_mass[i] * dot(load(f_prev, i), nk)
                 f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
-                    h, nk, vd, vs, accel_n, inv_mass[i], radius[i], 0.0, prm, hist[q], state[q] != IDLE, correct_timing,
-                    dt, extended,
+                    h, nk, vd, vs, accel_n, inv_mass[i], radius[i], 0.0, prm, hist, q, state[q] != IDLE,
+                    correct_timing, dt, extended,
                 )
                 if ledger:
                     e_friction += dfr
@@ -464,7 +466,7 @@ def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
                 _add(buf, tbuf, i, f, li, cross(nk, f), 1.0)
                 if extended and prm[MU_ROLL] > 0.0:
                     torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i,
-                                                        wall_pairs[q, 1], nk, dot(f, nk), h, prm, hist[q], dt,
+                                                        wall_pairs[q, 1], nk, dot(f, nk), h, prm, hist, q, dt,
                                                         load(wall_omega, k))
                     if ledger:
                         e_stored += spring

@@ -117,8 +117,8 @@ def into_tangent_plane(u, n):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist, was_active, correct_timing, dt,
-                  extended):
+def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist, row, was_active, correct_timing,
+                  dt, extended):
     """Force of one contact in this step, updating its history row in place.
 
     Parameters
@@ -132,7 +132,9 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     inv_m_eff : inverse reduced mass 1/m_i + 1/m_j [1/kg], > 0
     r_i, r_j : radii [m]; r_j = 0 for a plane
     prm : the pair's row of the parameter table (:mod:`graindem.contact.table`)
-    hist : the contact's history row (length NHIST)
+    hist, row : the history array (P, NHIST) and the contact's row in it (an index, not a view: a view of the
+        row is an array whose reference count Numba updates with two calls per contact, each an atomic add
+        and a spill of every live register; one shared count that both threads' atomics fought over)
     was_active : the contact acted in the last step (its state is not IDLE)
     correct_timing : treat first touch and separation inside a step (module docstring)
     dt : time step [s]
@@ -171,7 +173,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     if b <= a or (not correct_timing and gap <= 0.0):
         released, broken = 0.0, 0.0
         if was_active:
-            released, broken = open_contact(hist, prm, r_i, r_j, extended)
+            released, broken = open_contact(hist, row, prm, r_i, r_j, extended)
         return zero, False, False, 0.0, 0.0, released, broken, 0.0, 0.0, 0.0
 
     weight = b - a
@@ -202,7 +204,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     c_n = gamma * m_eff
     hdot = hdot_pred
     if correct_timing and was_active:
-        accel_other = accel_n - hist[FN_APPLIED] * inv_m_eff
+        accel_other = accel_n - hist[row, FN_APPLIED] * inv_m_eff
         hdot = (-dot(v_slip, n) - 0.5 * dt * (accel_other + spring * inv_m_eff)) / (1.0 + 0.5 * dt * gamma)
 
     fn = spring_mid + c_n * hdot
@@ -220,7 +222,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
         # at the rate of the free motion (the implicit hdot assumed a force that is not applied)
         dissipated_normal = -weight * dt * spring_mid * hdot_pred
 
-    nprev = (hist[NORMAL], hist[NORMAL + 1], hist[NORMAL + 2])
+    nprev = (hist[row, NORMAL], hist[row, NORMAL + 1], hist[row, NORMAL + 2])
     crossed = was_active and dot(n, nprev) < 0.0
 
     ft = zero
@@ -230,14 +232,14 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
         vt_dash = axpy(-dot(v_dash, n), n, v_dash)
         xi = zero
         if was_active:
-            xi = into_tangent_plane((hist[XI], hist[XI + 1], hist[XI + 2]), n)
-            elapsed = dt - hist[DEFICIT]
+            xi = into_tangent_plane((hist[row, XI], hist[row, XI + 1], hist[row, XI + 2]), n)
+            elapsed = dt - hist[row, DEFICIT]
         elif correct_timing:
             elapsed = max(0.0, -a) * dt
         else:
             elapsed = dt
         # the spring force of the last step, k_t' xi' (its stiffness from the energy it held then)
-        e_before = hist[E_TANGENTIAL]
+        e_before = hist[row, E_TANGENTIAL]
         xi2 = dot(xi, xi)
         force_before = scale(xi, 2.0 * e_before / xi2) if xi2 > 0.0 else zero
         step = scale(vt_slip, elapsed)
@@ -275,19 +277,19 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
         # of constant stiffness; a first-order error otherwise if the stiffness change were booked at the
         # old or new displacement alone).
         dissipated_friction += e_before - e_spring + 0.5 * dot(axpy(kt, xi, force_before), step)
-        hist[E_TANGENTIAL] = e_spring
+        hist[row, E_TANGENTIAL] = e_spring
         stored += e_spring
-        hist[XI] = xi[0]
-        hist[XI + 1] = xi[1]
-        hist[XI + 2] = xi[2]
+        hist[row, XI] = xi[0]
+        hist[row, XI + 1] = xi[1]
+        hist[row, XI + 2] = xi[2]
 
-    hist[NORMAL] = n[0]
-    hist[NORMAL + 1] = n[1]
-    hist[NORMAL + 2] = n[2]
-    hist[DEFICIT] = max(0.0, a) * dt if not was_active else 0.0
+    hist[row, NORMAL] = n[0]
+    hist[row, NORMAL + 1] = n[1]
+    hist[row, NORMAL + 2] = n[2]
+    hist[row, DEFICIT] = max(0.0, a) * dt if not was_active else 0.0
     if not was_active:
-        hist[VIMPACT] = hdot_pred
-    hist[FN_APPLIED] = weight * fn
+        hist[row, VIMPACT] = hdot_pred
+    hist[row, FN_APPLIED] = weight * fn
     force = scale(axpy(fn, n, ft), weight)
     return (force, crossed, True, dissipated_normal, dissipated_tangential, dissipated_friction, 0.0, stored,
             fn_elastic, fn_damping)
@@ -396,16 +398,16 @@ def rolling_torque(w_rel, n, fn, mu_r, r_roll, i_eff, dt):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def epsd_torque(hist, w_half, w_pred, n, fn, mu_r, r_roll, k_n, i_r, eta, dt):
+def epsd_torque(hist, row, w_half, w_pred, n, fn, mu_r, r_roll, k_n, i_r, eta, dt):
     """Rolling resistance of one contact by the elastic-plastic spring-dashpot model (Ai, Chen, Rotter and
     Ooi 2011, Powder Technol. 206:269, doi:10.1016/j.powtec.2010.09.030, model C; after Iwashita and
     Oda 1998): a spring on the relative rolling rotation, stiffness k_r = 2.25 k_n mu_r^2 R_r^2, capped at
     M_m = mu_r R_r F_n, and a dashpot eta_r 2 sqrt(I_r k_r) on the relative rolling velocity while the spring
     is below its cap (I_r = 1 / (1/(I_i + m_i R_i^2) + 1/(I_j + m_j R_j^2))).
 
-    The spring's torque is kept in the history (turned into the current tangent plane, keeping its size)
-    and grows by -k_r w_r dt with w_r the relative rolling velocity at the half step (the midpoint of the
-    increment); the dashpot sees the one predicted at t_n. w_half, w_pred: relative angular velocities
+    The spring's torque is kept in row ``row`` of the history ``hist`` (turned into the current tangent plane,
+    keeping its size) and grows by -k_r w_r dt with w_r the relative rolling velocity at the half step (the
+    midpoint of the increment); the dashpot sees the one predicted at t_n. w_half, w_pred: relative angular velocities
     omega_i - omega_j [rad/s]; n: the contact normal; fn: the normal force [N]; k_n: the normal stiffness
     [N/m]; i_r [kg m^2]; eta [-].
 
@@ -414,9 +416,10 @@ def epsd_torque(hist, w_half, w_pred, n, fn, mu_r, r_roll, k_n, i_r, eta, dt):
     """
     k_r = 2.25 * k_n * (mu_r * r_roll) ** 2
     cap = mu_r * r_roll * max(fn, 0.0)
-    spring = into_tangent_plane((hist[ROLL_SPRING], hist[ROLL_SPRING + 1], hist[ROLL_SPRING + 2]), n)
+    stored = (hist[row, ROLL_SPRING], hist[row, ROLL_SPRING + 1], hist[row, ROLL_SPRING + 2])
+    spring = into_tangent_plane(stored, n)
     # what the spring held at its own stiffness then (k_r changes with k_n under Hertz)
-    e_before = hist[E_ROLLING]
+    e_before = hist[row, E_ROLLING]
     rolling = axpy(-dot(w_half, n), n, w_half)
     spring = axpy(-k_r * dt, rolling, spring)
     size = math.sqrt(dot(spring, spring))
@@ -426,32 +429,32 @@ def epsd_torque(hist, w_half, w_pred, n, fn, mu_r, r_roll, k_n, i_r, eta, dt):
     torque = spring
     if not full and eta > 0.0:
         torque = axpy(-eta * 2.0 * math.sqrt(i_r * k_r), axpy(-dot(w_pred, n), n, w_pred), spring)
-    hist[ROLL_SPRING] = spring[0]
-    hist[ROLL_SPRING + 1] = spring[1]
-    hist[ROLL_SPRING + 2] = spring[2]
+    hist[row, ROLL_SPRING] = spring[0]
+    hist[row, ROLL_SPRING + 1] = spring[1]
+    hist[row, ROLL_SPRING + 2] = spring[2]
     e_after = 0.5 * dot(spring, spring) / k_r if k_r > 0.0 else 0.0
-    hist[E_ROLLING] = e_after
+    hist[row, E_ROLLING] = e_after
     return torque, e_after, e_before - e_after
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def open_contact(hist, prm, r_i, r_j, extended):
-    """Forget a contact that acted in the last step and has now opened (r_j = 0: a plane; ``extended`` as in
-    :func:`contact_force`). Returns the energy
+def open_contact(hist, row, prm, r_i, r_j, extended):
+    """Forget a contact (row ``row`` of the history ``hist``) that acted in the last step and has now opened
+    (r_j = 0: a plane; ``extended`` as in :func:`contact_force`). Returns the energy
     it takes with it [J]: what its tangential spring still held (with tension allowed the normal force, and so
     the Coulomb limit, is not zero at separation; the ledger books it as dissipated by friction, as what an
     EPSD rolling spring still held), and a JKR contact's work of separation (booked as dissipated by broken
     adhesion)."""
-    released = hist[E_TANGENTIAL] + (hist[E_ROLLING] if hist.shape[0] > E_ROLLING else 0.0)
+    released = hist[row, E_TANGENTIAL] + (hist[row, E_ROLLING] if hist.shape[1] > E_ROLLING else 0.0)
     broken = 0.0
     if extended and prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0:
         broken = jkr_separation_work(effective_radius(r_i, r_j), prm[E_STAR], prm[WORK_OF_ADHESION])
-    clear_history(hist)
+    clear_history(hist, row)
     return released, broken
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def clear_history(hist):
-    """Forget a contact that has ended."""
-    for k in range(hist.shape[0]):
-        hist[k] = 0.0
+def clear_history(hist, row):
+    """Forget a contact that has ended: row ``row`` of the history ``hist`` cleared."""
+    for k in range(hist.shape[1]):
+        hist[row, k] = 0.0

@@ -8,7 +8,10 @@ comes from LAMMPS' own "Loop time". The two codes alternate over the repeats, so
 affects both alike; ratios are graindem / peer per repeat. Peak memory comes from one more graindem run
 under tracemalloc, which is not timed: the tracer hooks every allocation and would slow the loop. graindem
 runs without its energy ledger, as the peer's deck books no energy (``--energy-ledger`` keeps it: about a
-tenth slower on the dense bed).
+tenth slower on the dense bed). ``--first-order-timing`` runs graindem with the peer's own scheme
+(``correct_contact_timing = false``: contacts switched on and off at whole steps, the dashpot on the half-step
+velocity; first-order restitution and contact time), so that the price of graindem's second-order timing is
+measured in the same command.
 """
 
 from __future__ import annotations
@@ -42,19 +45,22 @@ def process_age() -> float:
         return math.nan
 
 
-def run_graindem(n: int, steps: int, threads: int, trace_memory: bool = False, energy_ledger: bool = False) -> dict:
+def run_graindem(n: int, steps: int, threads: int, trace_memory: bool = False, energy_ledger: bool = False,
+                 correct_contact_timing: bool = True) -> dict:
     """One run of graindem on the settle case of size n; with ``trace_memory`` the peak of the arrays
     (``peak_memory_bytes``, traced by tracemalloc from before the case is built). The tracer hooks every
     allocation and slows the loop (by 9-10 % at N = 8,000), so a traced run's throughput is not the one
     compared. Without ``energy_ledger`` graindem books no energy, as the peer's deck books none (the same
-    trajectory but for the last bits: :class:`graindem.simulation.Simulation`)."""
+    trajectory but for the last bits: :class:`graindem.simulation.Simulation`); without
+    ``correct_contact_timing`` it runs the peer's first-order scheme (a different trajectory)."""
+    options = {"threads": threads, "energy_ledger": energy_ledger, "correct_contact_timing": correct_contact_timing}
     # load the kernels first (from the cache, or compiled) on the smallest case, so that the traced peak is
     # that of the arrays, not of unpickling machine code
-    settle.generate(min(settle.LAYOUTS)).simulation(threads=threads, energy_ledger=energy_ledger).run(2)
+    settle.generate(min(settle.LAYOUTS)).simulation(**options).run(2)
     if trace_memory:
         tracemalloc.start()
     case = settle.generate(n)
-    sim = case.simulation(threads=threads, energy_ledger=energy_ledger)
+    sim = case.simulation(**options)
     loop_start_after_launch = process_age()
     start = time.perf_counter()
     sim.run(steps)
@@ -71,6 +77,7 @@ def run_graindem(n: int, steps: int, threads: int, trace_memory: bool = False, e
         "steps": steps,
         "threads": threads,
         "energy_ledger": energy_ledger,
+        "correct_contact_timing": correct_contact_timing,
         "loop_seconds": loop,
         "particle_steps_per_s": n * steps / loop,
         "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
@@ -118,9 +125,11 @@ def run_lammps(case: settle.SettleCase, steps: int, ranks: int, workdir: Path, l
 
 
 def bench(case_name: str, steps: int, threads: int, peer: str | None, repeats: int,
-          energy_ledger: bool = False) -> dict:
+          energy_ledger: bool = False, correct_contact_timing: bool = True) -> dict:
     """Run graindem (and the peer), alternating, ``repeats`` times; return the JSON record. graindem keeps
-    its energy ledger only with ``energy_ledger`` (:func:`run_graindem`)."""
+    its energy ledger only with ``energy_ledger``, and runs the peer's first-order scheme without
+    ``correct_contact_timing`` (:func:`run_graindem`)."""
+    options = {"energy_ledger": energy_ledger, "correct_contact_timing": correct_contact_timing}
     if case_name not in CASES:
         raise InputError(f"unknown case {case_name!r}; choose one of {', '.join(CASES)}", key="--case")
     if threads not in (1, 2):
@@ -140,11 +149,11 @@ def bench(case_name: str, steps: int, threads: int, peer: str | None, repeats: i
         if lmp:
             write_lammps_case(settle.generate(n), workdir)
         for _ in range(repeats):
-            ours.append(run_graindem(n, steps, threads, energy_ledger=energy_ledger))
+            ours.append(run_graindem(n, steps, threads, **options))
             if lmp:
                 theirs.append(run_lammps(settle.generate(n), steps, threads, workdir, lmp))
     # the memory from one more run, traced (untimed: the tracer slows the loop)
-    traced = run_graindem(n, steps, threads, trace_memory=True, energy_ledger=energy_ledger)
+    traced = run_graindem(n, steps, threads, trace_memory=True, **options)
     record = dict(sorted(ours, key=lambda r: r["particle_steps_per_s"])[len(ours) // 2])
     record["peak_memory_bytes"] = traced["peak_memory_bytes"]
     record["peak_rss_bytes"] = max(r["peak_rss_bytes"] for r in [*ours, traced])
@@ -166,7 +175,9 @@ def format_record(r: dict) -> str:
     share = r["time_share"]
     lines = [
         f"graindem settle N={r['particles']}, {r['steps']} steps, {r['threads']} thread(s), energy ledger "
-        f"{'on' if r['energy_ledger'] else 'off (the peer keeps none)'}, median of {r['repeats']}:",
+        f"{'on' if r['energy_ledger'] else 'off (the peer keeps none)'}, contact timing "
+        f"{'second order' if r['correct_contact_timing'] else 'first order (the peer scheme)'}, "
+        f"median of {r['repeats']}:",
         f"  {r['particle_steps_per_s']:.3e} particle-steps/s (loop {r['loop_seconds']:.2f} s; the first loop "
         f"started {r['loop_start_after_launch_s']:.1f} s after launch; all: "
         + ", ".join(f"{x:.3e}" for x in r["particle_steps_per_s_all"]) + ")",
