@@ -78,12 +78,15 @@ def _spin_at(w, t_prev, inv_inertia, tau, i):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, i, lever, n, spin):
-    """The same, from the velocities predicted a time tau [s] ahead with the previous force (and torque,
-    when ``spin``: only tangential dashpots need the predicted spin)."""
-    vp = axpy(tau * inv_mass[i], load(f_prev, i), load(v, i))
-    wi = _spin_at(w, t_prev, inv_inertia, tau, i) if spin else load(w, i)
-    return sub(vp, scale(cross(wi, n), lever))
+def _point_acceleration(f_prev, t_prev, inv_mass, inv_inertia, i, lever, n, spin):
+    """Acceleration [m/s^2] of the same point under the previous force (and torque, when ``spin``: only
+    tangential dashpots need the predicted spin), which predicts its velocity a time tau ahead as
+    ``velocity + tau * acceleration``: the velocities predicted first and the point's velocity taken from them
+    give the same, with a dozen operations more per contact."""
+    accel = scale(load(f_prev, i), inv_mass[i])
+    if spin:
+        accel = sub(accel, scale(cross(scale(load(t_prev, i), inv_inertia[i]), n), lever))
+    return accel
 
 
 @njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
@@ -141,8 +144,8 @@ def rolling_work(index, w, t_total, inv_inertia, material, wall_material, wall_o
                 continue
             i = index[q, 0]
             j = index[q, 1]
-            prm = table[material[i], material[j] if j >= 0 else wall_material[-1 - j]]
-            if prm[MU_ROLL] <= 0.0:
+            # a scalar of the table, not its row: a row view would cost a reference count per contact
+            if table[material[i], material[j] if j >= 0 else wall_material[-1 - j], MU_ROLL] <= 0.0:
                 continue
             wall_spin = load(wall_omega, -1 - j) if j < 0 else (0.0, 0.0, 0.0)
             torque = (hist[q, ROLL_APPLIED], hist[q, ROLL_APPLIED + 1], hist[q, ROLL_APPLIED + 2])
@@ -329,11 +332,11 @@ def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
                 vd = vs
                 accel_n = 0.0
                 if correct_timing:
-                    vd = sub(sub(
-                        _predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, i, li, n, spin),
-                        _predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, j, -lj, n, spin),
-                    ), boundary)
-                    accel_n = dot(sub(scale(load(f_prev, i), inv_mass[i]), scale(load(f_prev, j), inv_mass[j])), n)
+                    # the relative acceleration of the contact points; its normal part is that of the centres
+                    accel = sub(_point_acceleration(f_prev, t_prev, inv_mass, inv_inertia, i, li, n, spin),
+                                _point_acceleration(f_prev, t_prev, inv_mass, inv_inertia, j, -lj, n, spin))
+                    vd = axpy(tau, accel, vs)
+                    accel_n = dot(accel, n)
                 prm = table[material[i], material[j]]
                 f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
                     h, n, vd, vs, accel_n, inv_sum, radius[i], radius[j], prm, hist, p, state[p] != IDLE,
@@ -443,9 +446,9 @@ def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
                 vd = vs
                 accel_n = 0.0
                 if correct_timing:
-                    vd = sub(_predicted_point_velocity(v, w, f_prev, t_prev, inv_mass, inv_inertia, tau, i, li, nk,
-                                                       spin), vwall)
-                    accel_n = inv_mass[i] * dot(load(f_prev, i), nk)
+                    accel = _point_acceleration(f_prev, t_prev, inv_mass, inv_inertia, i, li, nk, spin)
+                    vd = axpy(tau, accel, vs)
+                    accel_n = dot(accel, nk)
                 f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
                     h, nk, vd, vs, accel_n, inv_mass[i], radius[i], 0.0, prm, hist, q, state[q] != IDLE,
                     correct_timing, dt, extended,
