@@ -111,8 +111,11 @@ def into_tangent_plane(u, n):
     """A spring's stored vector u (tuple) turned into the tangent plane of the unit normal n, keeping its
     length: the contact has rolled or turned since it was stored."""
     length2 = dot(u, u)
-    u = axpy(-dot(u, n), n, u)
-    projected2 = dot(u, u)
+    along = dot(u, n)
+    u = axpy(-along, n, u)
+    # |u|^2 - (u.n)^2 rather than the projection's own square: a shorter chain of dependent operations, and the
+    # contact loops wait on this one
+    projected2 = length2 - along * along
     return scale(u, math.sqrt(length2 / projected2)) if projected2 > 0.0 else u
 
 
