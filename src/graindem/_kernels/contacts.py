@@ -79,10 +79,10 @@ def _spin_at(w, t_prev, inv_inertia, tau, i):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _point_acceleration(f_prev, t_prev, inv_mass, inv_inertia, i, lever, n, spin):
-    """Acceleration [m/s^2] of the same point under the previous force (and torque, when ``spin``: only
-    tangential dashpots need the predicted spin), which predicts its velocity a time tau ahead as
-    ``velocity + tau * acceleration``: the velocities predicted first and the point's velocity taken from them
-    give the same, with a dozen operations more per contact."""
+    """Acceleration [m/s^2] of the point at ``-lever n`` from the centre of particle i under the previous force
+    (and torque, when ``spin``: only tangential dashpots need the predicted spin). The contact loops predict the
+    point's velocity a time tau ahead as ``velocity + tau * acceleration``: the same as the velocity of the point
+    from the particle's predicted velocities, with a dozen operations fewer per contact."""
     accel = scale(load(f_prev, i), inv_mass[i])
     if spin:
         accel = sub(accel, scale(cross(scale(load(t_prev, i), inv_inertia[i]), n), lever))
