@@ -176,7 +176,7 @@ def format_record(r: dict) -> str:
     lines = [
         f"graindem settle N={r['particles']}, {r['steps']} steps, {r['threads']} thread(s), energy ledger "
         f"{'on' if r['energy_ledger'] else 'off (the peer keeps none)'}, contact timing "
-        f"{'second order' if r['correct_contact_timing'] else 'first order (the peer scheme)'}, "
+        + ("second order" if r["correct_contact_timing"] else "first order (the peer's scheme)") + ", "
         f"median of {r['repeats']}:",
         f"  {r['particle_steps_per_s']:.3e} particle-steps/s (loop {r['loop_seconds']:.2f} s; the first loop "
         f"started {r['loop_start_after_launch_s']:.1f} s after launch; all: "
