@@ -5,6 +5,10 @@ Numba's file cache checks only the source file of each function itself, not the 
 other modules, so an edit to ``law.py`` would leave the cached pair loops of ``contacts.py`` stale. The
 cache therefore lives in a directory named after a hash of every kernel source: any edit starts a fresh
 cache. ``NUMBA_CACHE_DIR``, when set, is the root of these directories.
+
+:data:`PORTABLE` (``GRAINDEM_PORTABLE=1`` when this package is imported) compiles the contact loops without
+fast-math flags (:mod:`graindem.portable`); those kernels have a cache of their own. The target CPU is in
+Numba's own cache key, so kernels for the host and for the generic CPU share a directory.
 """
 
 import hashlib
@@ -13,11 +17,17 @@ from pathlib import Path
 
 import numba
 
+from ..portable import requested
+
+PORTABLE = requested()
+"""Whether the kernels are compiled for the portable mode: no fast-math flags in the contact loops."""
+
 
 def _cache_dir() -> str:
     sources = sorted(Path(__file__).parent.glob("*.py"))
     digest = hashlib.sha256(b"".join(p.name.encode() + p.read_bytes() for p in sources))
     digest.update(numba.__version__.encode())
+    digest.update(b"portable" if PORTABLE else b"fast")
     root = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "graindem"
     )
