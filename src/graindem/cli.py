@@ -1,4 +1,4 @@
-"""The ``graindem`` command: run | reproduce | verify | validate | bench | plot.
+"""The ``graindem`` command: run | reproduce | verify | validate | bench | plot | portable.
 
 Errors raised on purpose (:class:`graindem.errors.GraindemError`) are printed as one paragraph without a
 traceback (``--debug`` shows it) and set the exit code: 2 for refused input, 3 for a run stopped by a guard.
@@ -8,10 +8,15 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from collections.abc import Sequence
 
+from . import portable
 from .errors import GraindemError, InputError
+
+PORTABLE_HELP = ("the same bits on every x86-64 CPU (same package versions and threads): restarts in the portable "
+                 "mode, kernels compiled for a generic CPU without fast-math")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -26,6 +31,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--allow-unphysical", action="store_true",
                      help="log unphysical contacts (overlap too large, centres crossing) instead of stopping")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--portable", action="store_true", help=PORTABLE_HELP + " (as simulation.portable = true)")
 
     rep = sub.add_parser("reproduce", help="reproduce the seed paper's two-sphere experiments")
     rep.add_argument("--out", default="results", help="output directory (default: results)")
@@ -54,12 +60,22 @@ def _parser() -> argparse.ArgumentParser:
     ben.add_argument("--first-order-timing", action="store_true",
                      help="run graindem with the peer's first-order contact timing (correct_contact_timing = false), "
                           "to measure what the default second-order timing costs")
+    ben.add_argument("--portable", action="store_true", help=PORTABLE_HELP)
     ben.add_argument("--json", help="write the numbers to this JSON file")
+
+    por = sub.add_parser("portable", help="run a command in the portable mode (or print its environment)",
+                         description="Run COMMAND in the portable environment: Numba compiles for a generic x86-64 "
+                                     "CPU, the contact loops without fast-math, numpy and libm in their baseline "
+                                     "versions; without a command, print the environment as shell exports.")
+    por.add_argument("cmd", nargs=argparse.REMAINDER, metavar="-- COMMAND", help="e.g. -- python my_study.py")
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """The command line; ``argv`` None (the console script) reads ``sys.argv`` and may start the process
+    again in the portable mode, which a call from Python with ``argv`` given refuses instead."""
     args = _parser().parse_args(argv)
+    args.reexec = argv is None
     logging.basicConfig(level=logging.WARNING, format="graindem: %(levelname)s: %(message)s")
     try:
         return _dispatch(args)
@@ -79,6 +95,10 @@ def _dispatch(args: argparse.Namespace) -> int:
             raise InputError("give a scenario file, or --restart CHECKPOINT (which holds its scenario)",
                              key="run")
         scenario = load_scenario(args.scenario) if args.scenario else None
+        if args.portable or (scenario is not None and scenario.simulation["portable"]):
+            _enter_portable_mode(args)
+            if scenario is not None:
+                scenario.simulation["portable"] = True
         summary = run_scenario(scenario, args.out, allow_unphysical=True if args.allow_unphysical else None,
                                restart=args.restart, progress=not args.quiet)
         print(f"graindem: {summary['steps_done']} steps in {summary['wall_clock_seconds']:.2f} s; "
@@ -106,6 +126,8 @@ def _dispatch(args: argparse.Namespace) -> int:
         from .experiments.bench import bench, format_record
         from .io import atomic_write_json
 
+        if args.portable:
+            _enter_portable_mode(args)
         record = bench(args.case, args.steps, args.threads, args.peer, args.repeats, args.energy_ledger,
                        correct_contact_timing=not args.first_order_timing)
         print(format_record(record))
@@ -128,7 +150,35 @@ def _dispatch(args: argparse.Namespace) -> int:
         for t in sim.contact_types:
             print(f"  {t.kind}: m_eff = {t.m_eff:.6g} kg, t_c = {t.contact_time:.6g} s, e = {t.restitution:.6g}")
         return 0
+    if args.command == "portable":
+        command = args.cmd[1:] if args.cmd[:1] == ["--"] else args.cmd
+        env = portable.portable_environment()
+        if not command:
+            changed = [name for name in sorted(env) if env[name] != os.environ.get(name)]
+            print("\n".join([f"export {name}='{env[name]}'" for name in changed]
+                            + [f"unset {name}" for name in sorted(set(os.environ) - set(env))]))
+            return 0
+        try:
+            os.execvpe(command[0], command, env)
+        except OSError as exc:
+            raise InputError(f"cannot run {command[0]!r}: {exc.strerror}", key="portable") from None
     raise AssertionError(args.command)
+
+
+def _enter_portable_mode(args: argparse.Namespace) -> None:
+    """Make sure this process is in the portable mode: start the command again in its environment (the
+    console script) or refuse (a call from Python, which cannot change how its own process started)."""
+    gaps = portable.missing()
+    if not gaps:
+        return
+    if not args.reexec:
+        raise InputError(f"the portable mode is set when a process starts, and this one lacks {', '.join(gaps)}: "
+                         "run the 'graindem' command, or Python under 'graindem portable -- python ...'",
+                         key="--portable")
+    logging.getLogger("graindem").info("restarting in the portable mode")
+    sys.stdout.flush()
+    os.execve(sys.executable, [sys.executable, "-m", "graindem", *sys.argv[1:]],
+              portable.portable_environment())
 
 
 if __name__ == "__main__":

@@ -79,6 +79,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "shear_rate": Key("float", "Lees-Edwards simple shear [1/s]: the periodic images along y slide along x, so "
                                    "that the steady flow is u_x = shear_rate y (needs periodic_x and periodic_y)",
                           0.0),
+        "portable": Key("bool", "the same bits on every x86-64 CPU (same package versions and threads): kernels for a "
+                                "generic CPU without fast-math, numpy's and libm's baseline versions; graindem run "
+                                "restarts itself so (docs/robustness.md)", False),
         "reorder_every": Key("int", "renumber the particles along a Morton curve at the first neighbour rebuild "
                                     "and then at least this many steps apart, for memory locality in flows that "
                                     "mix (outputs stay in the order of particle ids); 0 = never", 0, minimum=0),
@@ -365,6 +368,7 @@ class Scenario:
             shear_rate=sim["shear_rate"],
             reorder_every=sim["reorder_every"],
             energy_ledger=sim["energy_ledger"],
+            portable=sim["portable"],
         )
 
     def contact_law(self) -> ContactLaw:

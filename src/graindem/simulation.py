@@ -57,6 +57,7 @@ from .neighbor import VerletList
 from .neighbor.order import morton_order
 from .neighbor.verlet import pair_keys
 from .particles import Particles
+from .portable import missing as missing_portable_settings
 from .walls import CYLINDER, PLANE, Walls
 
 __all__ = ["Simulation", "ContactType", "contact_kinds", "contact_types", "INTEGRATORS"]
@@ -350,6 +351,10 @@ class Simulation:
         energies, as LAMMPS books none unless asked. The trajectory is the same but for the last bits (the
         compiler fuses a multiply and an add that the ledger's products kept apart), the guards on overlaps and
         non-finite states still watch the run, and :meth:`energy_ledger` raises.
+    portable : insist on the portable mode (:mod:`graindem.portable`): the same bits on every x86-64 CPU
+        with the same package versions and threads. It is set when the process starts (``graindem run``
+        restarts itself in it; ``graindem portable -- python script.py`` for a script), so this only
+        checks that the process is in it, and refuses to start otherwise.
     """
 
     def __init__(
@@ -375,7 +380,15 @@ class Simulation:
         shear_rate: float = 0.0,
         reorder_every: int = 0,
         energy_ledger: bool = True,
+        portable: bool = False,
     ):
+        if portable and (gaps := missing_portable_settings()):
+            raise InputError("the portable mode is set when a process starts, and this one lacks "
+                             f"{', '.join(gaps)}: run the scenario with 'graindem run' (it restarts itself in the "
+                             "portable mode), or start Python with 'graindem portable -- python ...'",
+                             key="simulation.portable")
+        self.portable = bool(portable)
+        """Whether the run was asked to be portable (the ``portable`` parameter, checked at the start)."""
         self.particles = particles
         self.walls = walls if walls is not None else Walls.create()
         self.contact = contact
@@ -1118,6 +1131,7 @@ class Simulation:
             "integrator": self.integrator,
             "correct_contact_timing": self.correct_contact_timing,
             "energy_ledger": self.ledger,
+            "portable": self.portable,
             "dt": self.dt,
             "gravity": self.gravity.tolist(),
             "particles": len(self.particles),

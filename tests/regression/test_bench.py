@@ -17,6 +17,12 @@ SHARED = Path(__file__).parents[2].parent / "shared" / "bench" / "settle" / "cas
 
 @pytest.mark.parametrize("n", [8000, 32000])
 def test_generator_matches_the_canonical_state(n):
+    """The positions are the lattice plus uniform draws, sums that IEEE arithmetic rounds alike on every
+    CPU: equal. Each speed is a cube root, numpy's ``power`` loop, of which numpy has one SIMD version per
+    CPU (AVX-512, AVX2, baseline), each within an ulp but not correctly rounded: a component differs by up to
+    3 ulp between CPUs (measured: 994 of the 24,000 components of the 8,000 case, 3 ulp at most, between
+    this machine's AVX-512 loop and the baseline loop, ``NPY_DISABLE_CPU_FEATURES``). 4 ulp allows that
+    and no more: a wrong draw or formula would be off by far more."""
     path = SHARED / f"N{n}" / "init.csv.gz"
     if not path.exists():
         pytest.skip("../shared/bench/settle is not beside this checkout")
@@ -24,7 +30,7 @@ def test_generator_matches_the_canonical_state(n):
     case = settle.generate(n)
     assert np.array_equal(ids, np.arange(1, n + 1))
     assert np.array_equal(particles.position, case.position)
-    assert np.array_equal(particles.velocity, case.velocity)
+    np.testing.assert_array_max_ulp(particles.velocity, case.velocity, maxulp=4)
     params = json.loads((SHARED / f"N{n}" / "params.json").read_text())
     assert settle.gamma_n() == pytest.approx(params["gamma_n"], rel=1e-14)
     assert case.lx == params["Lx"]

@@ -11,11 +11,14 @@ runs without its energy ledger, as the peer's deck books no energy (``--energy-l
 tenth slower on the dense bed). ``--first-order-timing`` runs graindem with the peer's own scheme
 (``correct_contact_timing = false``: contacts switched on and off at whole steps, the dashpot on the half-step
 velocity; first-order restitution and contact time), so that the price of graindem's second-order timing is
-measured in the same command.
+measured in the same command. ``--portable`` runs graindem in the portable mode (:mod:`graindem.portable`), so
+that its cost is measured the same way; every record ends with the SHA-1 of the final state, which two
+machines compare to see whether they computed the same bits.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import re
@@ -26,6 +29,9 @@ import time
 import tracemalloc
 from pathlib import Path
 
+import numpy as np
+
+from .. import portable
 from ..errors import InputError
 from ..io import write_lammps_data
 from ..particles import Particles
@@ -88,7 +94,18 @@ def run_graindem(n: int, steps: int, threads: int, trace_memory: bool = False, e
         "wall_contacts": wall_contacts,
         "neighbor_builds": sim.neighbors.builds,
         "loop_start_after_launch_s": loop_start_after_launch,
+        "portable": not portable.missing(),
+        "state_sha1": state_digest(sim),
     }
+
+
+def state_digest(sim) -> str:
+    """SHA-1 of the positions, velocities and spins [m, m/s, rad/s] as float64 in the order of particle ids:
+    two runs with the same digest followed the same trajectory to the last bit."""
+    p = sim.particles
+    order = np.argsort(p.ids, kind="stable")
+    state = np.concatenate([p.position[order], p.velocity[order], p.omega[order]])
+    return hashlib.sha1(np.ascontiguousarray(state, dtype=np.float64).tobytes()).hexdigest()
 
 
 def write_lammps_case(case: settle.SettleCase, directory: Path) -> None:
@@ -187,6 +204,7 @@ def format_record(r: dict) -> str:
         f"process RSS {r['peak_rss_bytes'] / 2**20:.0f} MiB",
         f"  final KE {r['final_kinetic_energy']:.4e} J, rotational {r['final_rotational_energy']:.4e} J, "
         f"coordination {r['mean_coordination']:.3f}, wall contacts {r['wall_contacts']}",
+        f"  state SHA-1 {r['state_sha1']} ({'portable mode' if r['portable'] else 'not portable'})",
     ]
     if "peer" in r:
         p, q = r["peer"], r["ratio"]
