@@ -13,10 +13,10 @@ Where the last bits of a run come from the CPU
 
 A difference in one bit of one force is amplified in a dense flow until two machines give two different
 realisations of a heap (issue 19). All three are fixed when a process starts, so both modes are
-*environments* that a process starts in: :func:`generic_environment` compiles for a generic x86-64 CPU and
-keeps numpy in its baseline loops; :func:`portable_environment` adds the SSE2 versions of libm and drops
-the contact loops' fast-math flags (``GRAINDEM_PORTABLE=1``, read when :mod:`graindem._kernels` is
-imported). ``graindem run`` starts itself again in the portable environment when the scenario says
+*environments* that a process starts in: :func:`generic_environment` is that of an x86-64 CPU without AVX
+and FMA (Numba's generic target, numpy's baseline loops, libm's SSE2 versions); :func:`portable_environment`
+also drops the contact loops' fast-math flags (``GRAINDEM_PORTABLE=1``, read when :mod:`graindem._kernels`
+is imported). ``graindem run`` starts itself again in the portable environment when the scenario says
 ``simulation.portable = true`` (or ``--portable``), and ``graindem portable -- COMMAND`` runs any command
 in it.
 
@@ -50,22 +50,22 @@ LIBM_HWCAPS = "glibc.cpu.hwcaps=-AVX,-AVX2,-FMA,-FMA4"
 
 
 def generic_environment(base: Mapping[str, str] | None = None) -> dict[str, str]:
-    """``base`` (default: this process's environment) with Numba compiling for the generic CPU and numpy
-    in its baseline loops. The kernels keep their fast-math flags: this is the code generation of a CPU
-    without FMA and AVX, for cross-checks that a verdict does not hang on the host's."""
+    """``base`` (default: this process's environment) as on a CPU without AVX and FMA: Numba compiling for
+    the generic CPU, numpy in its baseline loops, libm in its SSE2 versions. The contact loops keep their
+    fast-math flags: this is for cross-checks that a verdict does not hang on the host's code generation."""
     env = dict(os.environ if base is None else base)
     env["NUMBA_CPU_NAME"] = GENERIC_CPU
     env.pop("NUMBA_CPU_FEATURES", None)  # with the generic name, Numba's default features are none
     env["NPY_DISABLE_CPU_FEATURES"] = " ".join(NUMPY_DISPATCH)
+    tunables = [t for t in env.get("GLIBC_TUNABLES", "").split(":") if t and not t.startswith("glibc.cpu.hwcaps=")]
+    env["GLIBC_TUNABLES"] = ":".join([*tunables, LIBM_HWCAPS])
     return env
 
 
 def portable_environment(base: Mapping[str, str] | None = None) -> dict[str, str]:
-    """:func:`generic_environment` plus libm's SSE2 versions, no Intel SVML, and the contact loops
-    compiled without fast-math (``GRAINDEM_PORTABLE=1``)."""
+    """:func:`generic_environment` with no Intel SVML and the contact loops compiled without fast-math
+    (``GRAINDEM_PORTABLE=1``)."""
     env = generic_environment(base)
-    tunables = [t for t in env.get("GLIBC_TUNABLES", "").split(":") if t and not t.startswith("glibc.cpu.hwcaps=")]
-    env["GLIBC_TUNABLES"] = ":".join([*tunables, LIBM_HWCAPS])
     env["NUMBA_DISABLE_INTEL_SVML"] = "1"
     env[PORTABLE_FLAG] = "1"
     return env

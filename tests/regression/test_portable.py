@@ -61,9 +61,9 @@ def test_the_environments():
     assert generic["NUMBA_CPU_NAME"] == "generic" and "NUMBA_CPU_FEATURES" not in generic
     assert "X86_V3" in generic["NPY_DISABLE_CPU_FEATURES"].split()
     assert portable.PORTABLE_FLAG not in generic
-    env = portable.portable_environment(base)
     # the user's other tunables stay; the CPU capabilities are ours
-    assert env["GLIBC_TUNABLES"] == "glibc.malloc.check=3:" + portable.LIBM_HWCAPS
+    assert generic["GLIBC_TUNABLES"] == "glibc.malloc.check=3:" + portable.LIBM_HWCAPS
+    env = portable.portable_environment(base)
     assert env[portable.PORTABLE_FLAG] == "1" and env["NUMBA_DISABLE_INTEL_SVML"] == "1"
 
 
