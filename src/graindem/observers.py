@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import CsvSeries, Hdf5Series, PvdCollection, write_checkpoint, write_vtu
+from .io import CsvSeries, Hdf5Series, PvdCollection, checkpoint_name, write_checkpoint, write_vtu
 
 __all__ = ["Observer", "ParticleCsv", "ContactCsv", "EnergyCsv", "ThermoCsv", "VtkWriter", "Hdf5Writer",
            "CheckpointWriter", "Recorder", "contact_statistics", "contacts_by_id", "in_id_order"]
@@ -327,7 +327,7 @@ class CheckpointWriter(Observer):
 
     def write(self, sim) -> Path:
         """Write a checkpoint now (also used for the final one when a run ends or stops)."""
-        path = self.directory / f"checkpoint-{sim.step_count:09d}.npz"
+        path = self.directory / checkpoint_name(sim.step_count)
         if self.written and self.written[-1] == path:
             return path
         write_checkpoint(path, sim.state(), self.scenario_text)

@@ -57,11 +57,12 @@ def run_scenario(scenario: Scenario | None, out_dir: str | Path, *, allow_unphys
     outputs of its ``[output]`` table, checkpoints and summary.json into ``out_dir``; ``progress`` shows a
     progress bar on a terminal. Returns the summary; a guard's error is re-raised after everything is
     written (and a final checkpoint)."""
-    out = prepare_output_dir(out_dir)
     state = None
     if restart is not None:
+        # the checkpoint first: a refused one leaves no output directory behind
         text, state = read_checkpoint(restart)
         scenario = parse_scenario(json.loads(text))
+    out = prepare_output_dir(out_dir)
     sim = scenario.build(allow_unphysical=allow_unphysical)
     if state is not None:
         sim.load_state(state)

@@ -11,6 +11,7 @@ from graindem import parse_scenario
 from graindem._kernels.law import DEFICIT, FN_APPLIED, NHIST
 from graindem.cli import main
 from graindem.io import read_checkpoint
+from graindem.io.checkpoint import MEMBERS
 
 SCENARIO = """
 [simulation]
@@ -85,6 +86,15 @@ def test_keeps_the_newest(runs):
     names = sorted(p.name for p in (runs / "full").glob("checkpoint-*.npz"))
     assert names == ["checkpoint-000010000.npz", "checkpoint-000020000.npz"]
     assert not list((runs / "full").glob("*.tmp"))
+
+
+def test_the_members_checked_are_all_that_loading_needs(runs):
+    """read_checkpoint refuses a file without one of MEMBERS; a file with no others must then load."""
+    text, state = read_checkpoint(runs / "full" / "checkpoint-000010000.npz")
+    assert set(MEMBERS) - {"format", "scenario"} < set(state)
+    sim = parse_scenario(json.loads(text)).build()
+    sim.load_state({k: v for k, v in state.items() if k in MEMBERS})
+    assert sim.step_count == 10000
 
 
 def test_restart_needs_exactly_one_source(tmp_path, capsys):

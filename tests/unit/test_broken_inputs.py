@@ -1,13 +1,22 @@
 """A matrix of broken inputs, each refused before any work starts by the command line: exit code 2 and one
 paragraph that names the key (or the file and line) and the fix, with no traceback."""
 
+import io
+import shutil
+import struct
 import subprocess
 import sys
 import tomllib
+import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 import tomli_w
+
+from graindem import InputError
+from graindem.cli import main
+from graindem.io import read_checkpoint
 
 EXAMPLE = Path(__file__).parents[2] / "examples" / "two_spheres.toml"
 HERTZ = Path(__file__).parents[2] / "examples" / "oblique_impact_hertz.toml"
@@ -155,3 +164,114 @@ def test_unwritable_output_directory(tmp_path):
     done = subprocess.run([sys.executable, "-m", "graindem.cli", "run", str(EXAMPLE), "--out", str(blocker / "o")],
                           capture_output=True, text=True)
     assert done.returncode == 2 and "--out" in done.stderr and "Traceback" not in done.stderr
+
+
+
+# ---------------------------------------------------------------- checkpoints given to --restart
+
+FIRST, LAST = "checkpoint-000000050.npz", "checkpoint-000000100.npz"
+
+
+@pytest.fixture(scope="module")
+def checkpoints(tmp_path_factory):
+    """The output directory of a run of the two-sphere example that wrote complete checkpoints after steps 50
+    and 100."""
+    root = tmp_path_factory.mktemp("checkpoints")
+    data = tomllib.loads(EXAMPLE.read_text())
+    del data["simulation"]["duration"]
+    data["simulation"]["steps"] = 100
+    data["checkpoint"] = {"every": 50}
+    (root / "s.toml").write_bytes(tomli_w.dumps(data).encode())
+    assert main(["run", str(root / "s.toml"), "--out", str(root / "run"), "--quiet"]) == 0
+    assert sorted(p.name for p in (root / "run").glob("checkpoint-*.npz")) == [FIRST, LAST]
+    return root / "run"
+
+
+def _bytes(change):
+    """Replace the newest checkpoint by ``change`` of its bytes."""
+    def edit(run):
+        path = run / LAST
+        path.write_bytes(change(path.read_bytes()))
+        return path
+    return edit
+
+
+def _members(change):
+    """Replace the newest checkpoint by an .npz of ``change`` of its members."""
+    def edit(run):
+        path = run / LAST
+        with np.load(path) as data:
+            members = {k: data[k] for k in data.files}
+        change(members)
+        with open(path, "wb") as f:
+            np.savez(f, **members)
+        return path
+    return edit
+
+
+def _damage_clock(content: bytes) -> bytes:
+    """One bit of the data of the member clock changed: its CRC no longer matches."""
+    with zipfile.ZipFile(io.BytesIO(content)) as archive:
+        info = archive.getinfo("clock.npy")
+    # the data follow the 30-byte local header, whose last fields are the lengths of the name and extra field
+    name_length, extra_length = struct.unpack("<HH", content[info.header_offset + 26:info.header_offset + 30])
+    data = bytearray(content)
+    data[info.header_offset + 30 + name_length + extra_length + info.compress_size - 1] ^= 1
+    return bytes(data)
+
+
+CHECKPOINT_CASES = [
+    # (name, edit of the run directory returning the path given to --restart, what the message says is wrong,
+    #  the checkpoint it names to restart from instead)
+    ("truncated", _bytes(lambda b: b[:len(b) // 2]), "it is truncated", FIRST),
+    ("empty", _bytes(lambda b: b""), "the file is empty", FIRST),
+    ("not a zip", _bytes(lambda b: b"[simulation]\ndimension = 2\n"), "it is not a zip archive", FIRST),
+    ("damaged member", _bytes(_damage_clock), "its member clock cannot be read (Bad CRC-32", FIRST),
+    ("missing member", _members(lambda m: m.pop("clock")), "it lacks the member clock", FIRST),
+    ("a foreign .npz", _members(lambda m: (m.clear(), m.update(a=np.zeros(3)))),
+     "it lacks the members format, scenario, particles.position", FIRST),
+    ("other format version", _members(lambda m: m.update(format=np.array("graindem-checkpoint-0"))),
+     "it was written in another format version, 'graindem-checkpoint-0'", FIRST),
+    ("scenario not JSON", _members(lambda m: m.update(scenario=np.array("{[simulation]"))),
+     "its member scenario is not the JSON text of a scenario", FIRST),
+    ("missing file", lambda run: run / "checkpoint-000000150.npz", "there is no such file", LAST),
+    ("a directory", lambda run: run, "it is a directory", LAST),
+]
+
+
+@pytest.mark.parametrize("name, edit, wrong, earlier", CHECKPOINT_CASES, ids=[c[0] for c in CHECKPOINT_CASES])
+def test_broken_checkpoint_is_refused_naming_an_earlier_one(tmp_path, capsys, checkpoints, name, edit, wrong,
+                                                             earlier):
+    run = tmp_path / "run"
+    shutil.copytree(checkpoints, run)
+    given = edit(run)
+    assert main(["run", "--restart", str(given), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"graindem: error: {given}: is not a complete graindem checkpoint: {wrong}")
+    assert f"restart from it with graindem run --restart {run / earlier} --out DIR" in err
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1  # one paragraph
+    assert not (tmp_path / "o").exists()  # refused before any work started
+
+
+def test_broken_checkpoint_without_a_complete_earlier_one(tmp_path, capsys, checkpoints):
+    """An earlier checkpoint that is itself incomplete is not offered."""
+    run = tmp_path / "run"
+    shutil.copytree(checkpoints, run)
+    for name in (FIRST, LAST):
+        (run / name).write_bytes((run / name).read_bytes()[:1000])
+    assert main(["run", "--restart", str(run / LAST), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert f"{run / LAST}: is not a complete graindem checkpoint: it is truncated" in err
+    assert "There is no complete checkpoint of an earlier step beside it" in err
+    assert FIRST not in err
+
+
+def test_reading_a_broken_checkpoint_raises_input_error(tmp_path, checkpoints):
+    """The Python API's loader raises the same InputError, not zipfile's BadZipFile."""
+    path = tmp_path / LAST
+    path.write_bytes((checkpoints / LAST).read_bytes()[:1000])
+    with pytest.raises(InputError, match="it is truncated") as info:
+        read_checkpoint(path)
+    assert info.value.key == str(path)
+
