@@ -4,7 +4,7 @@ contact between two materials by the usual mixing rules (Johnson 1985, Contact M
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import InitVar, dataclass
 
 from .errors import InputError
 
@@ -13,15 +13,20 @@ __all__ = ["Material", "effective_youngs_modulus", "effective_shear_modulus"]
 
 @dataclass(frozen=True)
 class Material:
-    """An elastic material.
+    """A material: what belongs to it alone. Each property is needed only where it is used: ``density`` by
+    the particles that take their mass from it, ``youngs_modulus`` and ``poisson_ratio`` by the
+    Hertz-Mindlin law (:class:`graindem.contact.HertzMindlinContact`), which checks that its materials have
+    them; the linear law takes none of them. A property that is given is checked here.
 
     Parameters
     ----------
     name : how particles and walls refer to it
-    density : [kg/m^3]; needed for particle materials
+    density : [kg/m^3]
     youngs_modulus : E [Pa]
     poisson_ratio : nu, in (-1, 0.5)
     rigid : E -> infinity (a rigid wall); then youngs_modulus and poisson_ratio are not used
+    key : key path of this material in a scenario (``material[0]``), for the messages; default
+        ``material[NAME]``
     """
 
     name: str
@@ -29,17 +34,16 @@ class Material:
     youngs_modulus: float | None = None
     poisson_ratio: float | None = None
     rigid: bool = False
+    key: InitVar[str | None] = None
 
-    def __post_init__(self) -> None:
-        key = f"material[{self.name}]"
+    def __post_init__(self, key: str | None) -> None:
+        key = key or f"material[{self.name}]"
         if self.density is not None and not (math.isfinite(self.density) and self.density > 0.0):
-            raise InputError(f"must be a finite number > 0, got {self.density!r}", key=f"{key}.density")
-        if self.rigid:
-            return
-        if self.youngs_modulus is None or not (math.isfinite(self.youngs_modulus) and self.youngs_modulus > 0.0):
-            raise InputError(f"must be a finite number > 0 [Pa] (or set rigid = true), got {self.youngs_modulus!r}",
+            raise InputError(f"must be a finite number > 0 [kg/m^3], got {self.density!r}", key=f"{key}.density")
+        if self.youngs_modulus is not None and not (math.isfinite(self.youngs_modulus) and self.youngs_modulus > 0.0):
+            raise InputError(f"must be a finite number > 0 [Pa], got {self.youngs_modulus!r}",
                              key=f"{key}.youngs_modulus")
-        if self.poisson_ratio is None or not (-1.0 < self.poisson_ratio < 0.5):
+        if self.poisson_ratio is not None and not (-1.0 < self.poisson_ratio < 0.5):
             raise InputError(f"must lie in (-1, 0.5), got {self.poisson_ratio!r}", key=f"{key}.poisson_ratio")
 
     @property

@@ -184,12 +184,14 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "displacement": Key("table4", "instead of velocity: rows [t, dx, dy, dz] [s, m] of the wall's displacement "
                                       "from point, linear in between and held after the last row"),
     },
+    # the ranges of a material's values are checked by graindem.Material, which the Python API uses too
     "material": {
         "name": Key("str", "how particles and walls refer to it", required=True),
-        "density": Key("float", "density [kg/m^3]", exclusive_minimum=0.0),
-        "youngs_modulus": Key("float", "Young's modulus E [Pa]", exclusive_minimum=0.0),
-        "poisson_ratio": Key("float", "Poisson ratio nu, in (-1, 0.5)", exclusive_minimum=-1.0),
-        "rigid": Key("bool", "E -> infinity (a rigid wall)", False),
+        "density": Key("float", "density [kg/m^3] of the particles that name it (unless they give their own)"),
+        "youngs_modulus": Key("float", "hertz_mindlin: Young's modulus E [Pa] (the linear law does not use it)"),
+        "poisson_ratio": Key("float", "hertz_mindlin: Poisson ratio nu, in (-1, 0.5)"),
+        "rigid": Key("bool", "hertz_mindlin: E -> infinity (a rigid wall), without youngs_modulus and "
+                             "poisson_ratio", False),
     },
     "material_pair": {
         "materials": Key("names2", "the two [[material]] names of the pair (either order; the same name twice "
@@ -417,10 +419,6 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
                                  "materials' youngs_modulus and poisson_ratio", key=f"contact.{name}")
         if contact["restitution"] is None:
             raise InputError("is required for hertz_mindlin (e in (0, 1])", key="contact.restitution")
-        for k, m in enumerate(materials):
-            if not m["rigid"] and (m["youngs_modulus"] is None or m["poisson_ratio"] is None):
-                raise InputError("hertz_mindlin needs youngs_modulus and poisson_ratio (or rigid = true)",
-                                 key=f"material[{k}]")
     elif contact["contact_time"] is not None:
         if contact["k_n"] is not None:
             raise InputError("give k_n or contact_time, not both", key="contact.contact_time")
@@ -432,7 +430,7 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
         _one_of(contact, ("restitution", "gamma_n"), "contact", "the normal damping")
     if contact["restitution"] is not None and contact["restitution"] > 1.0:
         raise InputError(f"must lie in (0, 1], got {contact['restitution']!r}", key="contact.restitution")
-    names = {m["name"]: k for k, m in enumerate(materials)}
+    names = {m.name: k for k, m in enumerate(materials)}
 
     sim_table = tables["simulation"]
     from_file = None
@@ -458,7 +456,7 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
         path = f"particle[{k}]"
         if row["material"] is not None:
             material_index[k] = _material_index(names, row["material"], f"{path}.material")
-            density = materials[material_index[k]]["density"]
+            density = materials[material_index[k]].density
             if row["density"] is None and row["mass"] is None:
                 if density is None:
                     raise InputError(f"material {row['material']!r} has no density; give the particle's density "
@@ -517,11 +515,11 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
                                  f"diameters ({1.5 * d_max:.4g} m) inside {list(bounds)}, so that no particle is "
                                  "placed onto another's periodic image", key=f"inlet[{k}].box_min")
     return Scenario(tables["simulation"], contact, particles, walls, tables["output"], source,
-                    tuple(Material(**m) for m in materials), checkpoint, data,
+                    materials, checkpoint, data,
                     _pair_overrides(data.get("material_pair", []), names), inlets, wall_displacement)
 
 
-def _inlets(raw: Any, names: dict[str, int], materials: list[dict], dimension: int, model: str) -> tuple:
+def _inlets(raw: Any, names: dict[str, int], materials: tuple[Material, ...], dimension: int, model: str) -> tuple:
     out = []
     for path, row in _array_rows(raw, "inlet"):
         row["density"], row["material_index"] = _group_material(row, path, names, materials, model)
@@ -537,14 +535,14 @@ def _inlets(raw: Any, names: dict[str, int], materials: list[dict], dimension: i
     return tuple(out)
 
 
-def _group_material(row: dict, path: str, names: dict[str, int], materials: list[dict], model: str
+def _group_material(row: dict, path: str, names: dict[str, int], materials: tuple[Material, ...], model: str
                     ) -> tuple[float, int]:
     """(density [kg/m^3], material index) of a [[fill]] or [[inlet]]: its density, or its material's."""
     material = 0
     density = row["density"]
     if row["material"] is not None:
         material = _material_index(names, row["material"], f"{path}.material")
-        density = density if density is not None else materials[material]["density"]
+        density = density if density is not None else materials[material].density
     elif model == "hertz_mindlin":
         raise InputError("hertz_mindlin needs the material of these spheres", key=f"{path}.material")
     if density is None:
@@ -617,7 +615,8 @@ def read_particles_file(path: Path) -> Particles:
     return read_particles_csv(path)[1]
 
 
-def _fills(raw: Any, names: dict[str, int], materials: list[dict], dimension: int, model: str) -> Particles | None:
+def _fills(raw: Any, names: dict[str, int], materials: tuple[Material, ...], dimension: int, model: str
+           ) -> Particles | None:
     """The particles of the [[fill]] tables, in order, or None without any."""
     groups = []
     for path, fill in _array_rows(raw, "fill"):
@@ -643,16 +642,14 @@ def _array_rows(raw: Any, section: str) -> list[tuple[str, dict[str, Any]]]:
     return [(f"{section}[{k}]", _table(table, SCHEMA[section], f"{section}[{k}]")) for k, table in enumerate(raw)]
 
 
-def _materials(raw: Any) -> list[dict[str, Any]]:
-    rows = [row for _, row in _array_rows(raw, "material")]
-    seen: set[str] = set()
-    for k, row in enumerate(rows):
-        if row["name"] in seen:
-            raise InputError(f"the name {row['name']!r} is used twice; names must be unique", key=f"material[{k}].name")
-        seen.add(row["name"])
-        if row["poisson_ratio"] is not None and row["poisson_ratio"] >= 0.5:
-            raise InputError(f"must lie in (-1, 0.5), got {row['poisson_ratio']!r}", key=f"material[{k}].poisson_ratio")
-    return rows
+def _materials(raw: Any) -> tuple[Material, ...]:
+    """The [[material]] tables, in order. What a material needs depends on the contact law: the law checks it."""
+    out: list[Material] = []
+    for path, row in _array_rows(raw, "material"):
+        if any(m.name == row["name"] for m in out):
+            raise InputError(f"the name {row['name']!r} is used twice; names must be unique", key=f"{path}.name")
+        out.append(Material(**row, key=path))
+    return tuple(out)
 
 
 def _material_index(names: dict[str, int], name: str, path: str) -> int:

@@ -167,7 +167,9 @@ def contact_types(particles: Particles, walls: Walls, contact: ContactLaw,
         if isinstance(contact, HertzMindlinContact):
             elastic = analytic.HertzImpact(impact.e_star, r_eff, m_eff, impact_speed).contact_time
             i = _lightest(particles)[0]
-            rayleigh = contact.rayleigh_time(float(particles.radius[i]), int(particles.material[i]))
+            radius = float(particles.radius[i])
+            rayleigh = contact.rayleigh_time(radius, float(particles.mass[i]) / (4.0 / 3.0 * math.pi * radius**3),
+                                             int(particles.material[i]))
         else:
             elastic = math.pi * math.sqrt(m_eff / contact.k_n)
             rayleigh = math.nan

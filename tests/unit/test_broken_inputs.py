@@ -2,6 +2,7 @@
 paragraph that names the key (or the file and line) and the fix, with no traceback."""
 
 import io
+import json
 import shutil
 import struct
 import subprocess
@@ -14,7 +15,7 @@ import numpy as np
 import pytest
 import tomli_w
 
-from graindem import InputError
+from graindem import HertzMindlinContact, InputError, Material
 from graindem.cli import main
 from graindem.io import read_checkpoint
 
@@ -275,3 +276,36 @@ def test_reading_a_broken_checkpoint_raises_input_error(tmp_path, checkpoints):
         read_checkpoint(path)
     assert info.value.key == str(path)
 
+
+# ---------------------------------------------------------------- materials: what the contact law uses
+
+
+def test_a_linear_material_needs_only_a_density(tmp_path, capsys):
+    data = tomllib.loads(EXAMPLE.read_text())
+    data["material"] = [{"name": "glass", "density": 2500.0}]
+    for particle in data["particle"]:
+        del particle["density"]
+        particle["material"] = "glass"
+    (tmp_path / "s.toml").write_bytes(tomli_w.dumps(data).encode())
+    assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "o"), "--quiet"]) == 0, capsys.readouterr()
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["status"] == "completed" and summary["steps_done"] > 0
+    assert Material("glass", density=2500.0).youngs_modulus is None  # the Python API alike
+
+
+@pytest.mark.parametrize("key", ["youngs_modulus", "poisson_ratio"])
+def test_a_hertz_material_without_elastic_constants_is_refused(tmp_path, capsys, key):
+    data = tomllib.loads(HERTZ.read_text())
+    del data["material"][0][key]
+    (tmp_path / "s.toml").write_bytes(tomli_w.dumps(data).encode())
+    assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert f'material[0].{key}: is required by the contact law contact.model = "hertz_mindlin"' in err
+    assert "give 'alumina' its" in err and "rigid = true" in err and 'contact.model = "linear"' in err
+    assert not (tmp_path / "o" / "particles.csv").exists()
+    # the Python API alike: the law checks its materials
+    given = {"youngs_modulus": 3.8e11, "poisson_ratio": 0.23}
+    del given[key]
+    with pytest.raises(InputError, match='required by the contact law contact.model = "hertz_mindlin"') as info:
+        HertzMindlinContact((Material("alumina", density=4000.0, **given),), restitution=0.9)
+    assert info.value.key == f"material[0].{key}"

@@ -141,13 +141,23 @@ def test_hertz_example_resolves_materials():
     assert math.isfinite(pw.rayleigh_time) and sim.dt <= 0.2 * pw.rayleigh_time + 1e-18
 
 
+def test_hertz_material_needs_no_density_when_its_particles_give_theirs():
+    """The law uses the particles' mass, and their own density in the Rayleigh time that bounds dt."""
+    data = tomllib.loads(HERTZ.read_text())
+    del data["material"][0]["density"]
+    data["particle"][0]["density"] = 4000.0
+    sim = parse_scenario(data).build()
+    assert sim.dt == load_scenario(HERTZ).build().dt
+    assert sim.particles.mass[0] == pytest.approx(4000.0 * 4.0 / 3.0 * math.pi * 0.0025**3)
+
+
 @pytest.mark.parametrize(
     "edit, key",
     [
         (lambda d: d["particle"][0].update(material="steel"), "particle[0].material"),
         (lambda d: d["contact"].update(k_n=1e5), "contact.k_n"),
         (lambda d: d["material"][0].update(poisson_ratio=0.5), "material[0].poisson_ratio"),
-        (lambda d: d["material"][0].pop("youngs_modulus"), "material[0]"),
+        (lambda d: d["material"][0].pop("youngs_modulus"), "material[0].youngs_modulus"),
         (lambda d: d["material"].append({"name": "alumina", "rigid": True}), "material[2].name"),
         (lambda d: d["wall"][0].pop("material"), "wall[0].material"),
         (lambda d: d["material"][0].update(youngs_modulus=-1.0), "material[0].youngs_modulus"),

@@ -75,6 +75,14 @@ class HertzMindlinContact:
     def __post_init__(self) -> None:
         if not self.materials:
             raise InputError("the hertz_mindlin model needs at least one [[material]]", key="material")
+        for k, m in enumerate(self.materials):
+            for name, what in (("youngs_modulus", "Young's modulus E [Pa]"), ("poisson_ratio", "Poisson ratio nu")):
+                if not m.rigid and getattr(m, name) is None:
+                    raise InputError(
+                        f'is required by the contact law contact.model = "hertz_mindlin", which derives the stiffness '
+                        f"of each contact from its materials' Young's modulus and Poisson ratio: give {m.name!r} its "
+                        f'{what}, or set rigid = true for a wall that does not deform, or choose contact.model = '
+                        '"linear", whose stiffness contact.k_n needs no elastic constants', key=f"material[{k}].{name}")
         if not (isinstance(self.restitution, int | float) and 0.0 < self.restitution <= 1.0):
             raise InputError(f"must lie in (0, 1], got {self.restitution!r}", key="contact.restitution")
         if not (math.isfinite(self.mu) and self.mu >= 0.0):
@@ -133,10 +141,11 @@ class HertzMindlinContact:
         return (f"use stiffer materials (E* of at least {e_needed:.3g} Pa), lighter particles, or an impact speed "
                 f"well below {v0:.3g} m/s")
 
-    def rayleigh_time(self, radius: float, a: int) -> float:
-        """Rayleigh time of a particle of material a and this radius [s]."""
+    def rayleigh_time(self, radius: float, density: float, a: int) -> float:
+        """Rayleigh time [s] of a particle of this radius [m] and density [kg/m^3] (its own: its material may
+        have none) of material a."""
         m = self.materials[a]
-        return analytic.rayleigh_time(radius, m.density, m.shear_modulus, m.poisson_ratio)
+        return analytic.rayleigh_time(radius, density, m.shear_modulus, m.poisson_ratio)
 
     def parameters(self) -> dict:
         return {
