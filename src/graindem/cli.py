@@ -42,6 +42,8 @@ def _parser() -> argparse.ArgumentParser:
     ver.add_argument("--out", default="verification", help="output directory (default: verification)")
     ver.add_argument("--quick", action="store_true", help="the reduced set (for CI)")
     ver.add_argument("--only", nargs="+", help="run only these tests, e.g. T1 T4")
+    ver.add_argument("--workers", type=int, default=None,
+                     help="processes that the bulk tests run their seeds in, one thread each (default 2)")
 
     ben = sub.add_parser("bench", help="throughput on the settle benchmark, optionally beside LAMMPS")
     ben.add_argument("--case", default="settle-32000", help="settle-N, N in 2000 8000 32000 128000 512000")
@@ -93,7 +95,7 @@ def _dispatch(args: argparse.Namespace) -> int:
     if args.command == "verify":
         from .experiments.verify import verify
 
-        records = verify(args.out, quick=args.quick, only=args.only)
+        records = verify(args.out, quick=args.quick, only=args.only, workers=args.workers)
         for r in records:
             print(f"{r.name:4s} {'passed' if r.passed else 'FAILED'}  {r.title} ({r.seconds:.1f} s)")
             for c in r.checks:

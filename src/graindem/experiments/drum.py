@@ -2,19 +2,22 @@
 
 About 1,300 spheres (d = 1 mm +-10 %, 2500 kg/m^3; linear law, k_n = 200 N/m, gamma_n for e = 0.5 between two
 mean spheres, k_t = 2/7 k_n, mu = 0.5 between spheres and 1.0 against the drum) fill half of a drum of radius
-R = 12 d whose axis (z) is periodic over 5.5 d, so that no end plates hold the surface up. The bed settles at
-rest for 0.3 s, then the drum turns at Omega = sqrt(Fr g / R) (Froude number Fr = Omega^2 R / g). After it has
+R = 12 d whose axis (z) is periodic over 5.5 d, so that no end plates hold the surface up. The bed settles in
+the still drum until its kinetic energy is below SETTLED M g d (at most SETTLE_MAX), then the drum turns at
+Omega = sqrt(Fr g / R) (Froude number Fr = Omega^2 R / g). After it has
 turned 1 rad the flow is steady; from then to 2.4 rad the free surface (the mean of the three highest sphere
 tops in bins one diameter wide, over the middle 1.2 R of the drum) is fitted with a line in each snapshot, and
 its slope is the dynamic angle of repose.
 
-Fr = 1e-3 and 1e-2 lie in the rolling regime, 3e-2 in the cascading one (Mellmann 2001, Powder Technol.
+Fr = 3e-3 and 1e-2 lie in the rolling regime, 3e-2 in the cascading one (Mellmann 2001, Powder Technol.
 118:251, doi:10.1016/S0032-5910(00)00402-2). What is checked (``graindem verify``, T21): the bed turns with the
 drum (no slip at the wall), the angle grows with Fr (Mellmann 2001; Yang, Zou and Yu 2003, Powder Technol.
 130:138, doi:10.1016/S0032-5910(02)00257-7), and, where LAMMPS is installed, the angle LAMMPS finds for the same
-drum from the same settled bed (``decks/drum.lammps``: gran/hooke/history and a turning wall/gran/region),
-within ANGLE_AGREEMENT. No published angle for a drum like this one (its size, friction, and no end walls) was
-found to compare with.
+drum from the same settled bed (``decks/drum.lammps``: gran/hooke/history and a turning wall/gran/region).
+The surface moves in avalanches and the two codes' runs part ways chaotically, so each is a realisation: the
+study (:func:`study`) fills SEEDS beds (seeds of the fill's radii and velocities) and compares the mean angle
+over them, within the seed-to-seed scatter. No published angle for a drum like this one (its size, friction,
+and no end walls) was found to compare with.
 ``python -m graindem.experiments.drum DIR`` writes ``drum.json`` and ``drum.png``.
 """
 
@@ -34,6 +37,7 @@ from ..particles import Particles
 from ..simulation import Simulation
 from ..walls import CYLINDER, Walls
 from .lammps import find_lammps, run_deck
+from .seeds import Spread, run_seeds
 
 DIAMETER = 1.0e-3
 DENSITY = 2500.0
@@ -42,15 +46,17 @@ DRUM_RADIUS = 12 * DIAMETER
 LENGTH = 5.5 * DIAMETER
 K_N = 200.0
 MU, MU_WALL = 0.5, 1.0
-FROUDE = (1e-3, 1e-2, 3e-2)
+FROUDE = (3e-3, 1e-2, 3e-2)
+SEEDS = 3
+"""Seeds of the fill (1, 2, ...) of the study."""
+SETTLED = 1e-6
+"""Kinetic energy of the bed as a fraction of M g d (M its mass, d the mean diameter) below which it is settled."""
+SETTLE_MAX = 0.6  # [s]: the longest the bed is left to settle
 STEADY_FROM, TURNED = 1.0, 2.4  # [rad]: the window of steady flow that is measured
 _MEAN_MASS = DENSITY * math.pi / 6.0 * DIAMETER**3
 GAMMA_N = LinearContact(k_n=K_N, restitution=0.5).damping_coefficient(0.5 * _MEAN_MASS) / (0.5 * _MEAN_MASS)
 DT = math.pi * math.sqrt(0.5 * _MEAN_MASS / K_N) / 25.0  # t_c / 25 of two mean spheres [s]
 SKIN = 0.2 * DIAMETER
-ANGLE_AGREEMENT = 1.5
-"""Largest difference [deg] between graindem's and LAMMPS's mean angle: about the spread of the angle over the
-snapshots of one run (1-1.6 deg), since the surface moves in avalanches and the two runs part ways chaotically."""
 
 
 def contact_law() -> LinearContact:
@@ -83,10 +89,14 @@ def simulation(particles: Particles, threads: int = 2, omega: float = 0.0) -> Si
                       skin=SKIN, dt=DT, threads=threads)
 
 
-def settled_bed(threads: int = 2) -> Particles:
-    """The bed after 0.3 s at rest in the still drum."""
-    sim = simulation(fill(), threads)
-    sim.run(int(round(0.3 / DT)))
+def settled_bed(seed: int = 1, threads: int = 1) -> Particles:
+    """The bed of ``fill(seed)`` once it is settled in the still drum (module docstring)."""
+    sim = simulation(fill(seed), threads)
+    scale = SETTLED * sim.particles.mass.sum() * GRAVITY * DIAMETER
+    while sim.time < SETTLE_MAX:
+        sim.run(int(round(0.02 / DT)))
+        if sim.particles.kinetic_energy() < scale:
+            break
     return sim.particles.copy()
 
 
@@ -167,15 +177,28 @@ def lammps_turn(bed: Particles, froude: float, lmp: str, samples: int = 40) -> d
     return {"froude": froude, "omega": omega, **_summary(snapshots, frames[0][1][:, 7], omega)}
 
 
-def study(froudes=FROUDE, threads: int = 2) -> list[dict]:
-    """Turn the drum at each Froude number in graindem, and in LAMMPS where it is installed."""
-    bed = settled_bed(threads)
-    lmp = find_lammps()
+def _turn(bed: Particles, froude: float, code: str, seed: int) -> dict:
+    """One run of the study: graindem (on one thread) or LAMMPS turning ``bed`` at ``froude``."""
+    row = turn(bed, froude, threads=1) if code == "graindem" else lammps_turn(bed, froude, find_lammps())
+    return {**row, "code": code, "seed": seed}
+
+
+def study(froudes=FROUDE, seeds: int = SEEDS, workers: int | None = None) -> list[dict]:
+    """Turn the drum at each Froude number from the settled beds of seeds 1 to ``seeds``, in graindem and, where
+    it is installed, LAMMPS (in ``workers`` processes). Per Froude number: the mean angle of each run, their mean
+    and spread over the seeds (:class:`~graindem.experiments.seeds.Spread`) for each code, and the bed's spin."""
+    numbers = range(1, seeds + 1)
+    beds = run_seeds(settled_bed, [{"seed": k} for k in numbers], workers)
+    codes = ("graindem", "lammps") if find_lammps() else ("graindem",)
+    runs = run_seeds(_turn, [{"bed": bed, "froude": fr, "code": code, "seed": k} for fr in froudes
+                             for k, bed in zip(numbers, beds, strict=True) for code in codes], workers)
     rows = []
     for froude in froudes:
-        row = turn(bed, froude, threads)
-        if lmp:
-            row["lammps"] = lammps_turn(bed, froude, lmp)
+        row = {"froude": froude, "omega": omega_for(froude), "particles": len(beds[0])}
+        for code in codes:
+            mine = [r for r in runs if r["froude"] == froude and r["code"] == code]
+            row[code] = {"angle": Spread.of(r["angle_deg"] for r in mine).as_dict(),
+                         "bed_spin_ratio": Spread.of(r["bed_spin_ratio"] for r in mine).as_dict(), "runs": mine}
         rows.append(row)
     return rows
 
@@ -185,9 +208,10 @@ def main(out_dir: str) -> list[dict]:
     out.mkdir(parents=True, exist_ok=True)
     rows = study()
     for row in rows:
-        print(json.dumps({k: v for k, v in row.items() if k not in ("angle_series", "lammps")}))
-        if "lammps" in row:
-            print("  LAMMPS:", json.dumps({k: v for k, v in row["lammps"].items() if k != "angle_series"}))
+        for code in ("graindem", "lammps"):
+            if code in row:
+                print(f"Fr = {row['froude']:g}, {code}: angle {Spread.of(row[code]['angle']['values']):.3g} deg, "
+                      f"bed's spin / drum's {Spread.of(row[code]['bed_spin_ratio']['values']):.3g}")
     atomic_write_text(out / "drum.json", json.dumps(rows, indent=1))
     plot(rows, out / "drum.png")
     return rows
@@ -200,23 +224,23 @@ def plot(rows: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    codes = [c for c in ("graindem", "lammps") if c in rows[0]]
     for k, row in enumerate(rows):
-        series = np.array(row["angle_series"])
-        axes[0].plot(series[:, 0] * row["omega"], series[:, 1], "o-", ms=3, color=f"C{k}",
-                     label=f"graindem, Fr = {row['froude']:g}")
-        if "lammps" in row:
-            other = np.array(row["lammps"]["angle_series"])
-            axes[0].plot(other[:, 0] * row["omega"], other[:, 1], "s--", ms=3, mfc="none", color=f"C{k}",
-                         label=f"LAMMPS, Fr = {row['froude']:g}")
+        for code, style in zip(codes, ("o-", "s--"), strict=False):
+            first = np.array(row[code]["runs"][0]["angle_series"])
+            axes[0].plot(first[:, 0] * row["omega"], first[:, 1], style, ms=3, mfc="none", color=f"C{k}",
+                         label=f"{code}, Fr = {row['froude']:g}")
     axes[0].set(xlabel="angle the drum has turned [rad]", ylabel="free-surface angle [deg]",
-                title="steady window of the rolling drum")
+                title="steady window of the rolling drum (first seed)")
     axes[0].legend(fontsize=8)
-    fr = [r["froude"] for r in rows]
-    axes[1].errorbar(fr, [r["angle_deg"] for r in rows], yerr=[r["angle_spread_deg"] for r in rows], fmt="o-",
-                     label="graindem")
-    if all("lammps" in r for r in rows):
-        axes[1].errorbar(fr, [r["lammps"]["angle_deg"] for r in rows],
-                         yerr=[r["lammps"]["angle_spread_deg"] for r in rows], fmt="s--", mfc="none", label="LAMMPS")
+    fr = np.array([r["froude"] for r in rows])
+    for code, style, shift in zip(codes, ("o-", "s--"), (0.97, 1.03), strict=False):
+        for row in rows:
+            axes[1].plot([row["froude"] * shift] * row[code]["angle"]["n"], row[code]["angle"]["values"], ".",
+                         color="0.6")
+        axes[1].errorbar(fr * shift, [r[code]["angle"]["mean"] for r in rows],
+                         yerr=[r[code]["angle"]["std"] for r in rows], fmt=style, mfc="none", capsize=3,
+                         label=f"{'graindem' if code == 'graindem' else 'LAMMPS'}: mean +- std over seeds")
     axes[1].set_xscale("log")
     axes[1].set(xlabel="Froude number Omega^2 R / g", ylabel="dynamic angle of repose [deg]",
                 title="half-filled drum, R = 12 d, periodic axis")

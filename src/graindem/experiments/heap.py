@@ -8,10 +8,18 @@ width, and its slope gives the angle of repose.
 
 Ai, Chen, Rotter and Ooi (2011, Powder Technol. 206:269, doi:10.1016/j.powtec.2010.09.030) report that the
 angle of repose of a heap grows with the rolling resistance coefficient, and that without rolling
-resistance round particles hardly form a heap. ``python -m graindem.experiments.heap DIR`` runs
-mu_r = 0, 0.1 and 0.3 and writes ``heap.json`` and ``heap.png``. The angle of such a small heap depends
-on how it is poured by a few degrees (17.6 to 23.0 deg at mu_r = 0.1, 29.2 to 32.7 at 0.3, over three inlet
-boxes and rates tried), so only the trend is checked.
+resistance round particles hardly form a heap.
+
+The pouring is chaotic: the last bits of one force (another CPU's code generation, :mod:`graindem.portable`)
+make another heap, so the angle is measured over several seeds of the inlet's random draws (:func:`study`).
+A heap is taken as at rest once the kinetic energy of the discs on the base has stayed below
+SETTLED M g d (M their mass, g gravity, d the mean diameter) for HOLD seconds after the inlet stopped; a
+heap that has not come to rest by MAX_TIME is reported as moving. The constant rolling torque (model A of
+Ai et al.) never lets a heap come to rest exactly: it reverses each step at a disc at rest, and the heap
+creeps at some 1e-5 M g d with small avalanches (measured at mu_r = 0.3), hence the threshold. Free discs
+(mu_r = 0) roll on along the base without end: their heap is measured FREE_TIME after the start.
+``python -m graindem.experiments.heap DIR`` runs mu_r = 0, 0.1 and 0.3 over SEEDS seeds and writes
+``heap.json`` and ``heap.png``.
 """
 
 from __future__ import annotations
@@ -29,6 +37,7 @@ from ..io import atomic_write_text, save_figure
 from ..particles import Particles
 from ..simulation import Simulation
 from ..walls import PLANE, RECTANGLE, Walls
+from .seeds import Spread, run_seeds
 
 DIAMETER = 1.0e-3
 DENSITY = 2500.0
@@ -37,20 +46,44 @@ GRAVITY = 9.81
 COEFFICIENTS = (0.0, 0.1, 0.3)
 
 
-def pour(mu_roll: float, duration: float = 1.8, mass_rate: float = 6e-4) -> Simulation:
-    """Pour for one second at ``mass_rate`` [kg/s] and let the heap come to rest until ``duration`` [s]."""
+SEEDS = 4
+"""Seeds of the inlet's random draws (0, 1, ...) of the study."""
+POUR_TIME = 1.0  # [s]: the inlet pours from the start until then
+SETTLED = 3e-5
+"""Kinetic energy of the discs on the base, as a fraction of M g d, below which the heap counts as at rest."""
+HOLD = 0.1  # [s]: how long it must stay below SETTLED
+MAX_TIME = 3.0  # [s]: a heap that is not at rest by then is reported as moving
+FREE_TIME = 1.8  # [s]: when a heap of free discs, which never comes to rest, is measured
+CHUNK = 2000  # time steps between two looks at the heap
+
+
+def pour(mu_roll: float, seed: int = 0, mass_rate: float = 6e-4) -> tuple[Simulation, float | None]:
+    """Pour at ``mass_rate`` [kg/s] for POUR_TIME with the inlet's random draws from ``seed``, then run until
+    the heap is at rest (module docstring) or MAX_TIME [s]; free discs (``mu_roll = 0``) to FREE_TIME.
+    Returns the simulation and the time [s] from which the heap stayed at rest (None if it did not)."""
     walls = Walls.create([[0, 0, 0], [0, -0.03, 0]], [[0, 1, 0], [0, 1, 0]], shape=[RECTANGLE, PLANE],
                          size=[[HALF_WIDTH, 1.0], [0, 0]], edge=[[1, 0, 0], [0, 0, 0]])
     contact = LinearContact(k_n=200.0, restitution=0.3, k_t=200.0 * 2 / 7, mu=0.5, mu_roll=mu_roll)
     inlet = Inlet("inlet", [-3 * DIAMETER, 0.022, 0], [3 * DIAMETER, 0.03, 0], mass_rate=mass_rate,
                   distribution="uniform", mean=DIAMETER, std=0.1 * DIAMETER / math.sqrt(3.0),
-                  bounds=(0.9 * DIAMETER, 1.1 * DIAMETER), density=DENSITY, every=200, dimension=2, stop=1.0)
+                  bounds=(0.9 * DIAMETER, 1.1 * DIAMETER), density=DENSITY, every=200, dimension=2,
+                  stop=POUR_TIME, seed=seed)
     first = Particles.create([[0, 0.5 * DIAMETER, 0]], 0.5 * DIAMETER, density=DENSITY)  # on the base
     sim = Simulation(first, walls, contact, gravity=(0, -GRAVITY, 0), dimension=2, skin=0.2 * DIAMETER,
                      expected=inlet.template())
-    while sim.time < duration:
-        sim.run(2000, [inlet])
-    return sim
+    end = FREE_TIME if mu_roll == 0.0 else MAX_TIME
+    quiet_since = None
+    while sim.time < end:
+        sim.run(CHUNK, [inlet])
+        if mu_roll == 0.0 or sim.time <= POUR_TIME:
+            continue
+        if kinetic_energy_ratio(sim) < SETTLED:
+            quiet_since = sim.time if quiet_since is None else quiet_since
+            if sim.time - quiet_since >= HOLD:
+                return sim, quiet_since
+        else:
+            quiet_since = None
+    return sim, None
 
 
 def on_base(sim: Simulation) -> np.ndarray:
@@ -63,6 +96,11 @@ def heap_kinetic_energy(sim: Simulation) -> float:
     """Kinetic energy of the discs on the base [J]."""
     p, on = sim.particles, on_base(sim)
     return float(0.5 * np.sum(p.mass[on] * np.sum(p.velocity[on] ** 2, axis=1)))
+
+
+def kinetic_energy_ratio(sim: Simulation) -> float:
+    """Kinetic energy of the discs on the base over M g d (M their mass, d the mean diameter)."""
+    return heap_kinetic_energy(sim) / (sim.particles.mass[on_base(sim)].sum() * GRAVITY * DIAMETER)
 
 
 def angle_of_repose(sim: Simulation) -> tuple[float, np.ndarray]:
@@ -78,17 +116,32 @@ def angle_of_repose(sim: Simulation) -> tuple[float, np.ndarray]:
     return math.degrees(math.atan(-slope)), surface
 
 
+def measure(mu_roll: float, seed: int) -> dict:
+    """One pouring (:func:`pour`): its angle [deg], surface, discs, and whether and when the heap came to rest."""
+    sim, rest = pour(mu_roll, seed)
+    angle, surface = angle_of_repose(sim)
+    return {"mu_roll": mu_roll, "seed": seed, "angle_deg": angle, "particles": len(sim.particles),
+            "on_base": int(on_base(sim).sum()), "kinetic_energy_ratio": kinetic_energy_ratio(sim),
+            "at_rest_from_s": rest, "simulated_s": sim.time, "surface": surface.tolist()}
+
+
+def study(coefficients=COEFFICIENTS, seeds: int = SEEDS, workers: int | None = None) -> list[dict]:
+    """For each mu_r, :func:`measure` over seeds 0 to ``seeds - 1`` (in ``workers`` processes) and the angle's
+    mean and spread (:class:`~graindem.experiments.seeds.Spread`)."""
+    runs = run_seeds(measure, [{"mu_roll": m, "seed": k} for m in coefficients for k in range(seeds)], workers)
+    rows = []
+    for mu_roll in coefficients:
+        mine = [r for r in runs if r["mu_roll"] == mu_roll]
+        rows.append({"mu_roll": mu_roll, "angle": Spread.of(r["angle_deg"] for r in mine).as_dict(), "runs": mine})
+    return rows
+
+
 def main(out_dir: str, coefficients=COEFFICIENTS) -> list[dict]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    rows = []
-    for mu_roll in coefficients:
-        sim = pour(mu_roll)
-        angle, surface = angle_of_repose(sim)
-        rows.append({"mu_roll": mu_roll, "angle_deg": angle, "particles": len(sim.particles),
-                     "on_base": int(on_base(sim).sum()), "heap_kinetic_energy": heap_kinetic_energy(sim),
-                     "surface": surface.tolist()})
-        print(json.dumps({k: v for k, v in rows[-1].items() if k != "surface"}))
+    rows = study(coefficients)
+    for row in rows:
+        print(json.dumps({"mu_roll": row["mu_roll"], **{k: v for k, v in row["angle"].items() if k != "values"}}))
     atomic_write_text(out / "heap.json", json.dumps(rows, indent=1))
     plot(rows, out / "heap.png")
     return rows
@@ -101,15 +154,22 @@ def plot(rows: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    for row in rows:
-        s = np.array(row["surface"])
-        axes[0].plot(s[:, 0] * 1e3, s[:, 1] * 1e3, "o-", ms=3, label=f"mu_r = {row['mu_roll']:g}")
-    axes[0].set(xlabel="x [mm]", ylabel="surface height [mm]", title="heaps on a base 30 d wide")
+    for k, row in enumerate(rows):
+        for run in row["runs"]:
+            s = np.array(run["surface"])
+            axes[0].plot(s[:, 0] * 1e3, s[:, 1] * 1e3, "-", lw=0.8, color=f"C{k}",
+                         label=f"mu_r = {row['mu_roll']:g}" if run is row["runs"][0] else None)
+    axes[0].set(xlabel="x [mm]", ylabel="surface height [mm]", title="heaps on a base 30 d wide, one line a seed")
     axes[0].set_aspect("equal")
     axes[0].legend(fontsize=8)
-    axes[1].plot([r["mu_roll"] for r in rows], [r["angle_deg"] for r in rows], "o-")
+    for row in rows:
+        axes[1].plot([row["mu_roll"]] * len(row["runs"]), [r["angle_deg"] for r in row["runs"]], "o", mfc="none",
+                     color="0.5")
+    axes[1].errorbar([r["mu_roll"] for r in rows], [r["angle"]["mean"] for r in rows],
+                     yerr=[r["angle"]["std"] for r in rows], fmt="s-", capsize=3, label="mean +- std over seeds")
     axes[1].set(xlabel="rolling resistance mu_r", ylabel="angle of repose [deg]",
                 title="angle of repose against mu_r (2D, mu = 0.5)")
+    axes[1].legend(fontsize=8)
     for ax in axes:
         ax.grid(alpha=0.3)
     save_figure(fig, path)

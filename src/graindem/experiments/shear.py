@@ -10,7 +10,9 @@ Nature 441:727, doi:10.1038/nature04801) fit
     mu(I) = mu_s + (mu_2 - mu_s) / (I_0 / I + 1),   mu_s = tan 20.9 deg, mu_2 = tan 32.76 deg, I_0 = 0.279;
 
 the data behind such fits (inclined planes, annular shear, DEM of frictional spheres) scatter about them
-by some 10-15 % in mu. ``python -m graindem.experiments.shear DIR`` runs the study and writes
+by some 10-15 % in mu. The flow is chaotic, so the stress ratio of one run is that of one realisation: the
+study (:func:`study`) packs SEEDS boxes (seeds of the random placement and diameters) at each phi and takes the
+mean and spread of mu / mu(I) over them. ``python -m graindem.experiments.shear DIR`` runs it and writes
 ``shear.json`` and ``mu_of_i.png``.
 """
 
@@ -29,10 +31,14 @@ from ..io import atomic_write_text, save_figure
 from ..particles import Particles
 from ..simulation import Simulation
 from ..stress import stress
+from .seeds import Spread, run_seeds
 
 DIAMETER = 1.0e-3
 DENSITY = 2500.0
 K_N = 2000.0
+FRACTIONS = (0.54, 0.57, 0.59)
+SEEDS = 3
+"""Seeds of the packing (1, 2, ...) at each solid fraction of the study."""
 MU_S, MU_2, I_0 = math.tan(math.radians(20.9)), math.tan(math.radians(32.76)), 0.279
 
 
@@ -102,16 +108,37 @@ def shear(particles: Particles, length: float, rate: float, strain: float, threa
     }
 
 
-def main(out_dir: str, n: int = 500, fractions=(0.54, 0.57, 0.59), rate: float = 20.0, strain: float = 6.0) -> list:
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+def measure(phi: float, seed: int, n: int = 500, rate: float = 20.0, strain: float = 6.0) -> dict:
+    """Pack n spheres to ``phi`` with ``seed`` and shear them on one thread (:func:`shear`); with mu(I) of Jop
+    et al. at the measured I and the ratio of the two."""
+    particles, length = pack(n, phi, seed)
+    row = shear(particles, length, rate, strain, threads=1)
+    expected = jop(row["inertial_number"])
+    return {**row, "target_phi": phi, "seed": seed, "jop": expected, "ratio": row["mu"] / expected}
+
+
+def study(fractions=FRACTIONS, seeds: int = SEEDS, workers: int | None = None, **kwargs) -> list[dict]:
+    """:func:`measure` at each solid fraction for seeds 1 to ``seeds`` (in ``workers`` processes; keyword arguments
+    go to :func:`measure`); per fraction the mean and spread over the seeds of I, mu and mu / mu(I), and the
+    largest ledger closure."""
+    runs = run_seeds(measure, [{"phi": phi, "seed": k, **kwargs} for phi in fractions for k in range(1, seeds + 1)],
+                     workers)
     rows = []
     for phi in fractions:
-        particles, length = pack(n, phi)
-        row = shear(particles, length, rate, strain)
-        row["jop"] = jop(row["inertial_number"])
-        rows.append(row)
-        print(json.dumps(row))
+        mine = [r for r in runs if r["target_phi"] == phi]
+        rows.append({"phi": phi, **{q: Spread.of(r[q] for r in mine).as_dict()
+                                    for q in ("inertial_number", "mu", "ratio", "stiffness_number")},
+                     "ledger_closure": max(r["ledger_closure"] for r in mine), "runs": mine})
+    return rows
+
+
+def main(out_dir: str) -> list:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = study()
+    for row in rows:
+        print(f"phi = {row['phi']}: I {Spread.of(row['inertial_number']['values']):.3g}, "
+              f"mu {Spread.of(row['mu']['values']):.3g}, mu / mu(I) {Spread.of(row['ratio']['values']):.3g}")
     atomic_write_text(out / "shear.json", json.dumps(rows, indent=1))
     _plot(rows, out / "mu_of_i.png")
     return rows
@@ -128,8 +155,11 @@ def _plot(rows: list, path: Path) -> None:
     fit = np.array([jop(x) for x in i])
     ax.plot(i, fit, "-", label="Jop et al. 2006 (glass beads)")
     ax.fill_between(i, 0.85 * fit, 1.15 * fit, alpha=0.2, label="+-15 %")
-    ax.errorbar([r["inertial_number"] for r in rows], [r["mu"] for r in rows], yerr=[r["mu_spread"] for r in rows],
-                fmt="o", mfc="none", label="graindem, Lees-Edwards shear, mu_p = 0.5")
+    runs = [run for row in rows for run in row["runs"]]
+    ax.plot([r["inertial_number"] for r in runs], [r["mu"] for r in runs], ".", color="0.6", label="one seed each")
+    ax.errorbar([r["inertial_number"]["mean"] for r in rows], [r["mu"]["mean"] for r in rows],
+                xerr=[r["inertial_number"]["std"] for r in rows], yerr=[r["mu"]["std"] for r in rows],
+                fmt="o", mfc="none", capsize=3, label="graindem, mu_p = 0.5: mean +- std over seeds")
     ax.set_xscale("log")
     ax.set_xlabel("inertial number I = rate d / sqrt(P / rho)")
     ax.set_ylabel("stress ratio mu = tau / P")

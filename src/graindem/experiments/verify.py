@@ -23,7 +23,6 @@ import math
 import textwrap
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import matplotlib
@@ -38,6 +37,8 @@ from ..io import atomic_write_json, atomic_write_text, save_figure  # noqa: E402
 from ..materials import Material, effective_youngs_modulus  # noqa: E402
 from ..observers import Recorder  # noqa: E402
 from ..scenario import parse_scenario  # noqa: E402
+from . import verify_bulk  # noqa: E402
+from .checks import Bound, Check, Record  # noqa: E402
 from .collision import crossings  # noqa: E402
 
 MATERIALS = {
@@ -53,69 +54,6 @@ MATERIALS = {
     "nylon": (2.5e9, 0.40, 1000.0),
     "copper": (1.2e11, 0.35, 8900.0),
 }
-
-
-@dataclass
-class Check:
-    """One checked quantity."""
-
-    quantity: str
-    measured: float
-    expected: float
-    tolerance: float  # on |rel_error|, or on the sign for qualitative checks (tolerance 0)
-    qualitative: bool = False
-
-    @property
-    def rel_error(self) -> float:
-        if self.qualitative:
-            return math.nan
-        return self.measured / self.expected - 1.0 if self.expected else math.inf
-
-    @property
-    def passed(self) -> bool:
-        if self.qualitative:
-            return math.copysign(1.0, self.measured) == math.copysign(1.0, self.expected)
-        return abs(self.rel_error) <= self.tolerance
-
-    def as_dict(self) -> dict:
-        return {"quantity": self.quantity, "measured": self.measured, "expected": self.expected,
-                "rel_error": self.rel_error, "tolerance": self.tolerance, "qualitative": self.qualitative,
-                "passed": self.passed}
-
-
-@dataclass
-class Record:
-    """One verification test."""
-
-    name: str
-    title: str
-    checks: list[Check] = field(default_factory=list)
-    figure: str = ""
-    notes: str = ""
-    seconds: float = 0.0
-
-    @property
-    def passed(self) -> bool:
-        return all(c.passed for c in self.checks)
-
-    def as_dict(self) -> dict:
-        return {"name": self.name, "title": self.title, "passed": self.passed, "figure": self.figure,
-                "notes": self.notes, "seconds": self.seconds, "checks": [c.as_dict() for c in self.checks]}
-
-
-@dataclass
-class Bound(Check):
-    """A check that a value stays within a bound: ``measured <= expected`` (``upper``) or ``>=``."""
-
-    upper: bool = True
-
-    @property
-    def rel_error(self) -> float:
-        return math.nan
-
-    @property
-    def passed(self) -> bool:
-        return self.measured <= self.expected if self.upper else self.measured >= self.expected
 
 
 # ------------------------------------------------------------------------------------------------- helpers
@@ -972,33 +910,6 @@ def _start_total(data: dict) -> float:
     return parse_scenario(data).build().energy_ledger()["total"]
 
 
-def t17_mu_of_i(out: Path, quick: bool) -> Record:
-    from . import shear
-
-    rec = Record("T17", "Simple shear (Lees-Edwards) of frictional spheres: the stress ratio against mu(I)")
-    rows = []
-    for phi in (0.54, 0.57, 0.59):
-        particles, length = shear.pack(500, phi)
-        row = shear.shear(particles, length, 20.0, 6.0)
-        rows.append(row)
-        rec.checks += [
-            Check(f"phi = {phi}: stress ratio at I = {row['inertial_number']:.3g} against Jop et al. 2006 "
-                  f"(stiffness number {row['stiffness_number']:.3g})", row["mu"], shear.jop(row["inertial_number"]),
-                  0.15),
-            Bound(f"phi = {phi}: energy ledger, |total - start| / boundary work", row["ledger_closure"], 1e-3, 0.0),
-        ]
-    shear._plot(rows, out / "T17.png")
-    rec.figure = "T17.png"
-    rec.notes = ("500 spheres (d = 1 mm +-10 %, mu_p = 0.5, e = 0.5) packed to phi and sheared at 20 1/s by "
-                 "Lees-Edwards boundaries at constant volume to a strain of 6; mu = -sigma_xy/sigma_yy and "
-                 "I = rate d/sqrt(sigma_yy/rho) from the stress of the second half. Against the mu(I) of Jop, "
-                 "Forterre and Pouliquen (2006, Nature 441:727) for glass beads (mu_s = tan 20.9 deg, "
-                 "mu_2 = tan 32.76 deg, I_0 = 0.279); the experiments and DEM data that the GDR MiDi (2004, Eur. "
-                 "Phys. J. E 14:341) gathered scatter about such fits by some 10-15 % in mu, the tolerance here. "
-                 "Only in the full suite (about 3 minutes).")
-    return rec
-
-
 def t18_plates(out: Path, quick: bool) -> Record:
     rec = Record("T18", "Finite plates: a ball rolls over the edge of a table and leaves it at cos theta = 10/17; "
                         "spheres rest on a disc and on a rectangle, and one beside the disc falls past it")
@@ -1110,71 +1021,7 @@ def t19_rolling_models(out: Path, quick: bool) -> Record:
     return rec
 
 
-def t20_heap(out: Path, quick: bool) -> Record:
-    from . import heap
-
-    rec = Record("T20", "A 2D heap poured onto a finite base: the angle of repose grows with the rolling resistance")
-    rows = []
-    for mu_roll in heap.COEFFICIENTS:
-        sim = heap.pour(mu_roll)
-        angle, surface = heap.angle_of_repose(sim)
-        rows.append({"mu_roll": mu_roll, "angle_deg": angle, "surface": surface.tolist()})
-        if mu_roll > 0.0:  # free discs never come to rest on a level base: they roll on
-            resting = sim.particles.mass[heap.on_base(sim)].sum() * heap.GRAVITY * heap.DIAMETER
-            rec.checks.append(Bound(f"mu_r = {mu_roll:g}: kinetic energy of the heap at the end / (M g d) (settled)",
-                                    heap.heap_kinetic_energy(sim) / resting, 1e-4, 0.0))
-    angles = [r["angle_deg"] for r in rows]
-    rec.checks += [
-        Bound("free discs (mu_r = 0): angle of repose [deg], hardly a heap", angles[0], 5.0, 0.0),
-        Bound("smallest rise of the angle from one mu_r to the next [deg] (it grows with mu_r)",
-              float(np.min(np.diff(angles))), 2.0, 0.0, upper=False),
-    ]
-    heap.plot(rows, out / "T20.png")
-    rec.figure = "T20.png"
-    rec.notes = ("Ai, Chen, Rotter and Ooi (2011, Powder Technol. 206:269) report that a heap's angle of repose grows "
-                 "with mu_r and that round particles without rolling resistance hardly form one. Measured angles: "
-                 + ", ".join(f"{a:.1f} deg at mu_r = {m:g}" for a, m in zip(angles, heap.COEFFICIENTS, strict=True))
-                 + ". A trend check, not a closed form: 2D discs, 460 poured; the angle of so small a heap moves by a "
-                 "few degrees with how it is poured (17.6 to 23.0 deg at mu_r = 0.1 over three pourings tried). Only "
-                 "in the full suite (about 2 minutes).")
-    return rec
-
-
-def t21_drum(out: Path, quick: bool) -> Record:
-    from . import drum
-
-    rec = Record("T21", "A half-filled rotating drum in the rolling regime: the dynamic angle of repose against "
-                        "the Froude number (and against LAMMPS on the same drum)")
-    rows = drum.study()
-    for row in rows:
-        rec.checks.append(Bound(f"Fr = {row['froude']:g}: spin of the bed next to the wall / the drum's (no slip)",
-                                row["bed_spin_ratio"], 0.9, 0.0, upper=False))
-        if "lammps" in row:
-            rec.checks.append(Bound(f"Fr = {row['froude']:g}: |angle - LAMMPS's angle| [deg] (graindem "
-                                    f"{row['angle_deg']:.1f}, LAMMPS {row['lammps']['angle_deg']:.1f})",
-                                    abs(row["angle_deg"] - row["lammps"]["angle_deg"]), drum.ANGLE_AGREEMENT,
-                                    0.0))
-    rec.checks.append(Bound(f"rise of the angle from Fr = {rows[0]['froude']:g} to {rows[-1]['froude']:g} [deg] "
-                            "(it grows with Fr)", rows[-1]["angle_deg"] - rows[0]["angle_deg"], 1.0, 0.0,
-                            upper=False))
-    drum.plot(rows, out / "T21.png")
-    rec.figure = "T21.png"
-    rec.notes = ("About 1,300 spheres (mu = 0.5, 1.0 against the drum) half fill a drum of radius 12 d with a periodic "
-                 "axis (no end plates); the angle is the free surface's slope over the middle 1.2 R, averaged over "
-                 "the steady window (1 to 2.4 rad turned). Measured: "
-                 + "; ".join(f"Fr = {r['froude']:g}: {r['angle_deg']:.1f} +- {r['angle_spread_deg']:.1f} deg"
-                             + (f" (LAMMPS {r['lammps']['angle_deg']:.1f} +- {r['lammps']['angle_spread_deg']:.1f})"
-                                if "lammps" in r else "") for r in rows)
-                 + ". Fr = 1e-3 and 1e-2 are in the rolling regime (1e-4 < Fr < 1e-2), 3e-2 in the cascading one "
-                 "(Mellmann 2001, Powder Technol. 118:251); the dynamic angle grows with the rotation speed "
-                 "(Yang, Zou and Yu 2003, Powder Technol. 130:138). No "
-                 "published angle for this drum (size, friction, no end walls) was found, so the angle itself is "
-                 "compared with LAMMPS's for the same drum from the same settled bed, within the snapshots' spread "
-                 f"({drum.ANGLE_AGREEMENT:g} deg). Only in the full suite (about 4 minutes).")
-    return rec
-
-
-TESTS: dict[str, Callable[[Path, bool], Record]] = {
+TESTS: dict[str, Callable[..., Record]] = {
     "T1": t1_two_spheres,
     "T2": t2_sphere_plane,
     "T3": t3_restitution,
@@ -1191,19 +1038,21 @@ TESTS: dict[str, Callable[[Path, bool], Record]] = {
     "T14": t14_linear_cohesion,
     "T15": t15_jkr,
     "T16": t16_rotating_walls,
-    "T17": t17_mu_of_i,
     "T18": t18_plates,
     "T19": t19_rolling_models,
-    "T20": t20_heap,
-    "T21": t21_drum,
+    **verify_bulk.TESTS,
 }
+TESTS = dict(sorted(TESTS.items(), key=lambda item: int(item[0][1:])))
 
-FULL_ONLY = ("T17", "T20", "T21")
-"""Tests that ``--quick`` leaves out: bulk flows that take minutes."""
+FULL_ONLY = tuple(verify_bulk.TESTS)
+"""Tests that ``--quick`` leaves out: bulk flows over several seeds that take minutes
+(:mod:`graindem.experiments.verify_bulk`); each is called with ``(out, quick, workers)``."""
 
 
-def verify(out_dir: str | Path, quick: bool = False, only: list[str] | None = None) -> list[Record]:
-    """Run the suite; write verification.json, the figures and report.md into out_dir."""
+def verify(out_dir: str | Path, quick: bool = False, only: list[str] | None = None,
+           workers: int | None = None) -> list[Record]:
+    """Run the suite; write verification.json, the figures and report.md into out_dir. The bulk tests run their
+    seeds in ``workers`` processes (default :data:`graindem.experiments.seeds.WORKERS`)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     records = []
@@ -1211,7 +1060,7 @@ def verify(out_dir: str | Path, quick: bool = False, only: list[str] | None = No
         if (only and name not in only) or (quick and not only and name in FULL_ONLY):
             continue
         start = time.perf_counter()
-        record = test(out, quick)
+        record = test(out, quick, workers) if name in FULL_ONLY else test(out, quick)
         record.seconds = time.perf_counter() - start
         records.append(record)
     atomic_write_json(out / "verification.json", [r.as_dict() for r in records])
