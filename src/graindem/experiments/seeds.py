@@ -22,9 +22,9 @@ WORKERS = 2
 """Worker processes of a study by default (the two cores that the suite's timings were measured on)."""
 
 CONFIDENCE = 3.0
-"""Standard errors that a difference of two means may reach before it counts as real: about 2 % of
-normally scattered differences exceed 3 of their standard errors estimated from 4 + 4 seeds (Student's t with
-6 degrees of freedom: 2.4 %), so one verdict in some fifty flips by chance where the physics does not differ."""
+"""Standard errors that a difference of two means may reach before it counts as real. Of normally scattered
+differences, 2.4 % exceed 3 of their standard errors estimated from 4 + 4 seeds (Student's t with 6 degrees of
+freedom), 1.1 % when the scatter is pooled over 12 degrees of freedom."""
 
 
 @dataclass(frozen=True)
@@ -58,6 +58,11 @@ class Spread:
     def sem_of_difference(self, other: Spread) -> float:
         """Standard error of ``self.mean - other.mean`` for independent seeds, sqrt(s1^2/n1 + s2^2/n2)."""
         return math.hypot(self.sem, other.sem)
+
+    @staticmethod
+    def pooled_std(spreads: Sequence[Spread]) -> float:
+        """Standard deviation pooled over groups with one scatter, sqrt(sum (n_i - 1) s_i^2 / sum (n_i - 1))."""
+        return math.sqrt(sum((s.n - 1) * s.std**2 for s in spreads) / sum(s.n - 1 for s in spreads))
 
     def as_dict(self) -> dict:
         return {"mean": self.mean, "std": self.std, "sem": self.sem, "min": min(self.values),

@@ -12,6 +12,7 @@ sqrt(s1^2/n1 + s2^2/n2) from the seed-to-seed sample standard deviations s of th
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from .checks import Bound, Check, Record
@@ -93,6 +94,10 @@ def t21_drum(out: Path, quick: bool, workers: int | None = None) -> Record:
     rec = Record("T21", "A half-filled rotating drum in the rolling regime: the dynamic angle of repose against "
                         "the Froude number (and against LAMMPS on the same drum)")
     rows = drum.study(workers=workers)
+    codes = [c for c in ("graindem", "lammps") if c in rows[0]]
+    # taken to scatter from seed to seed by about as much at every Fr and in both codes (the same avalanches of
+    # the same bed): a scatter pooled over them all has 6 (n - 1) degrees of freedom, where one Fr's has 2 (n - 1)
+    pooled = Spread.pooled_std([_spread(r[c]["angle"]) for r in rows for c in codes])
     for row in rows:
         spin = _spread(row["graindem"]["bed_spin_ratio"])
         rec.checks.append(Bound(f"Fr = {row['froude']:g}: smallest over the seeds of the spin of the bed next to "
@@ -100,9 +105,11 @@ def t21_drum(out: Path, quick: bool, workers: int | None = None) -> Record:
                                 upper=False))
         if "lammps" in row:
             mine, peer = _spread(row["graindem"]["angle"]), _spread(row["lammps"]["angle"])
+            sem = pooled * math.sqrt(1.0 / mine.n + 1.0 / peer.n)
             rec.checks.append(Bound(f"Fr = {row['froude']:g}: |mean angle - LAMMPS's| [deg], at most {CONFIDENCE:g} "
-                                    f"standard errors of the difference (graindem {mine:.3g}, LAMMPS {peer:.3g})",
-                                    abs(mine.mean - peer.mean), CONFIDENCE * mine.sem_of_difference(peer), 0.0))
+                                    f"standard errors of the difference, the scatter pooled over Fr and codes "
+                                    f"({pooled:.2g} deg) (graindem {mine:.3g}, LAMMPS {peer:.3g})",
+                                    abs(mine.mean - peer.mean), CONFIDENCE * sem, 0.0))
     _rise(rec, f"angle from Fr = {rows[0]['froude']:g} to {rows[-1]['froude']:g} (it grows with Fr)",
           _spread(rows[0]["graindem"]["angle"]), _spread(rows[-1]["graindem"]["angle"]), 1.0)
     drum.plot(rows, out / "T21.png")
@@ -119,7 +126,8 @@ def t21_drum(out: Path, quick: bool, workers: int | None = None) -> Record:
                  "(Mellmann 2001, Powder Technol. 118:251); the dynamic angle grows with the rotation speed "
                  "(Yang, Zou and Yu 2003, Powder Technol. 130:138). No published angle for this drum (size, friction, "
                  "no end walls) was found, so the angle itself is compared with LAMMPS's for the same drum from the "
-                 "same settled beds, within the seed-to-seed scatter of the two codes.")
+                 "same settled beds: the means within 3 standard errors of their difference, from the seed-to-seed "
+                 "scatter pooled over the Froude numbers and the two codes.")
     return rec
 
 
