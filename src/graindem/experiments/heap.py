@@ -14,10 +14,12 @@ The pouring is chaotic: the last bits of one force (another CPU's code generatio
 make another heap, so the angle is measured over several seeds of the inlet's random draws (:func:`study`).
 A heap is taken as at rest once the kinetic energy of the discs on the base has stayed below
 SETTLED M g d (M their mass, g gravity, d the mean diameter) for HOLD seconds after the inlet stopped; a
-heap that has not come to rest by MAX_TIME is reported as moving. The constant rolling torque (model A of
-Ai et al.) never lets a heap come to rest exactly: it reverses each step at a disc at rest, and the heap
-creeps at some 1e-5 M g d with small avalanches (measured at mu_r = 0.3), hence the threshold. Free discs
-(mu_r = 0) roll on along the base without end: their heap is measured FREE_TIME after the start.
+heap that has not come to rest by MAX_TIME is reported as moving. Under the constant rolling torque (model A
+of Ai et al.) a heap does not come to rest exactly: it creeps at some 1e-5 M g d between small avalanches
+(measured at mu_r = 0.3, seed 0: 5e-6 to 1.6e-5 from 1.2 to 1.55 s, then an avalanche), while a heap at
+mu_r = 0.1 falls to 1e-7; hence a threshold a few times above the creep. Free discs
+(mu_r = 0) roll on along the base without end: their heap is measured FREE_AFTER seconds after the inlet
+stopped.
 ``python -m graindem.experiments.heap DIR`` runs mu_r = 0, 0.1 and 0.3 over SEEDS seeds and writes
 ``heap.json`` and ``heap.png``.
 """
@@ -44,8 +46,6 @@ DENSITY = 2500.0
 HALF_WIDTH = 15 * DIAMETER
 GRAVITY = 9.81
 COEFFICIENTS = (0.0, 0.1, 0.3)
-
-
 SEEDS = 4
 """Seeds of the inlet's random draws (0, 1, ...) of the study."""
 POUR_TIME = 1.0  # [s]: the inlet pours from the start until then
@@ -53,13 +53,14 @@ SETTLED = 3e-5
 """Kinetic energy of the discs on the base, as a fraction of M g d, below which the heap counts as at rest."""
 HOLD = 0.1  # [s]: how long it must stay below SETTLED
 MAX_TIME = 3.0  # [s]: a heap that is not at rest by then is reported as moving
-FREE_TIME = 1.8  # [s]: when a heap of free discs, which never comes to rest, is measured
+FREE_AFTER = 0.8  # [s]: how long after the inlet stopped a heap of free discs, which never comes to rest, is measured
 CHUNK = 2000  # time steps between two looks at the heap
 
 
-def pour(mu_roll: float, seed: int = 0, mass_rate: float = 6e-4) -> tuple[Simulation, float | None]:
-    """Pour at ``mass_rate`` [kg/s] for POUR_TIME with the inlet's random draws from ``seed``, then run until
-    the heap is at rest (module docstring) or MAX_TIME [s]; free discs (``mu_roll = 0``) to FREE_TIME.
+def pour(mu_roll: float, seed: int = 0, mass_rate: float = 6e-4,
+         pour_time: float = POUR_TIME) -> tuple[Simulation, float | None]:
+    """Pour at ``mass_rate`` [kg/s] for ``pour_time`` [s] with the inlet's random draws from ``seed``, then run
+    until the heap is at rest (module docstring) or MAX_TIME [s]; free discs (``mu_roll = 0``) for FREE_AFTER.
     Returns the simulation and the time [s] from which the heap stayed at rest (None if it did not)."""
     walls = Walls.create([[0, 0, 0], [0, -0.03, 0]], [[0, 1, 0], [0, 1, 0]], shape=[RECTANGLE, PLANE],
                          size=[[HALF_WIDTH, 1.0], [0, 0]], edge=[[1, 0, 0], [0, 0, 0]])
@@ -67,15 +68,15 @@ def pour(mu_roll: float, seed: int = 0, mass_rate: float = 6e-4) -> tuple[Simula
     inlet = Inlet("inlet", [-3 * DIAMETER, 0.022, 0], [3 * DIAMETER, 0.03, 0], mass_rate=mass_rate,
                   distribution="uniform", mean=DIAMETER, std=0.1 * DIAMETER / math.sqrt(3.0),
                   bounds=(0.9 * DIAMETER, 1.1 * DIAMETER), density=DENSITY, every=200, dimension=2,
-                  stop=POUR_TIME, seed=seed)
+                  stop=pour_time, seed=seed)
     first = Particles.create([[0, 0.5 * DIAMETER, 0]], 0.5 * DIAMETER, density=DENSITY)  # on the base
     sim = Simulation(first, walls, contact, gravity=(0, -GRAVITY, 0), dimension=2, skin=0.2 * DIAMETER,
                      expected=inlet.template())
-    end = FREE_TIME if mu_roll == 0.0 else MAX_TIME
+    end = pour_time + FREE_AFTER if mu_roll == 0.0 else MAX_TIME
     quiet_since = None
     while sim.time < end:
         sim.run(CHUNK, [inlet])
-        if mu_roll == 0.0 or sim.time <= POUR_TIME:
+        if mu_roll == 0.0 or sim.time <= pour_time:
             continue
         if kinetic_energy_ratio(sim) < SETTLED:
             quiet_since = sim.time if quiet_since is None else quiet_since
@@ -116,19 +117,21 @@ def angle_of_repose(sim: Simulation) -> tuple[float, np.ndarray]:
     return math.degrees(math.atan(-slope)), surface
 
 
-def measure(mu_roll: float, seed: int) -> dict:
+def measure(mu_roll: float, seed: int, pour_time: float = POUR_TIME) -> dict:
     """One pouring (:func:`pour`): its angle [deg], surface, discs, and whether and when the heap came to rest."""
-    sim, rest = pour(mu_roll, seed)
+    sim, rest = pour(mu_roll, seed, pour_time=pour_time)
     angle, surface = angle_of_repose(sim)
     return {"mu_roll": mu_roll, "seed": seed, "angle_deg": angle, "particles": len(sim.particles),
             "on_base": int(on_base(sim).sum()), "kinetic_energy_ratio": kinetic_energy_ratio(sim),
             "at_rest_from_s": rest, "simulated_s": sim.time, "surface": surface.tolist()}
 
 
-def study(coefficients=COEFFICIENTS, seeds: int = SEEDS, workers: int | None = None) -> list[dict]:
-    """For each mu_r, :func:`measure` over seeds 0 to ``seeds - 1`` (in ``workers`` processes) and the angle's
-    mean and spread (:class:`~graindem.experiments.seeds.Spread`)."""
-    runs = run_seeds(measure, [{"mu_roll": m, "seed": k} for m in coefficients for k in range(seeds)], workers)
+def study(coefficients=COEFFICIENTS, seeds: int = SEEDS, workers: int | None = None,
+          pour_time: float = POUR_TIME) -> list[dict]:
+    """For each mu_r, :func:`measure` over seeds 0 to ``seeds - 1`` (in ``workers`` processes; ``pour_time`` [s]
+    of pouring) and the angle's mean and spread (:class:`~graindem.experiments.seeds.Spread`)."""
+    runs = run_seeds(measure, [{"mu_roll": m, "seed": k, "pour_time": pour_time} for m in coefficients
+                               for k in range(seeds)], workers)
     rows = []
     for mu_roll in coefficients:
         mine = [r for r in runs if r["mu_roll"] == mu_roll]
