@@ -52,6 +52,12 @@ SEEDS = 3
 SETTLED = 1e-6
 """Kinetic energy of the bed as a fraction of M g d (M its mass, d the mean diameter) below which it is settled."""
 SETTLE_MAX = 0.6  # [s]: the longest the bed is left to settle
+ANGLE_SCATTER = 0.30
+"""Sample standard deviation [deg] of one run's mean angle between realisations: measured on the 12 groups of 6
+runs (seeds 1 to 3 under the host's and a generic x86-64 code generation; each Froude number, graindem and
+LAMMPS) of docs/verification.md, pooled (30 degrees of freedom). The scatter within one run's 3 seeds came out
+lower, 0.22-0.23 deg pooled, while the means of the same seeds under the two code generations differed by up
+to 0.5 deg."""
 STEADY_FROM, TURNED = 1.0, 2.4  # [rad]: the window of steady flow that is measured
 _MEAN_MASS = DENSITY * math.pi / 6.0 * DIAMETER**3
 GAMMA_N = LinearContact(k_n=K_N, restitution=0.5).damping_coefficient(0.5 * _MEAN_MASS) / (0.5 * _MEAN_MASS)

@@ -119,9 +119,10 @@ def run(seed: int) -> dict:
     data = scenario_data()
     data["simulation"]["threads"] = 1
     scene = parse_scenario(data)
+    # before the build, so that the energy guards count the velocities in the start (not as energy gained)
+    free = ~scene.particles.fixed
+    scene.particles.velocity[free] = np.random.default_rng(seed).normal(0.0, JIGGLE, (int(free.sum()), 3))
     sim = scene.build()
-    free = ~sim.particles.fixed
-    sim.particles.velocity[free] = np.random.default_rng(seed).normal(0.0, JIGGLE, (int(free.sum()), 3))
     steps, chunk = scene.steps(sim.dt), int(round(FRAME / sim.dt))
     times, frames = [sim.time], [sim.particles.position.copy()]
     while sim.step_count < steps:

@@ -96,8 +96,9 @@ def t21_drum(out: Path, quick: bool, workers: int | None = None) -> Record:
     rows = drum.study(workers=workers)
     codes = [c for c in ("graindem", "lammps") if c in rows[0]]
     # taken to scatter from seed to seed by about as much at every Fr and in both codes (the same avalanches of
-    # the same bed): a scatter pooled over them all has 6 (n - 1) degrees of freedom, where one Fr's has 2 (n - 1)
-    pooled = Spread.pooled_std([_spread(r[c]["angle"]) for r in rows for c in codes])
+    # the same bed): a scatter pooled over them all has 6 (n - 1) degrees of freedom, where one Fr's has 2 (n - 1);
+    # no less than the scatter measured over more realisations (drum.ANGLE_SCATTER), which 3 seeds underestimate
+    scatter = max(Spread.pooled_std([_spread(r[c]["angle"]) for r in rows for c in codes]), drum.ANGLE_SCATTER)
     for row in rows:
         spin = _spread(row["graindem"]["bed_spin_ratio"])
         rec.checks.append(Bound(f"Fr = {row['froude']:g}: smallest over the seeds of the spin of the bed next to "
@@ -105,10 +106,11 @@ def t21_drum(out: Path, quick: bool, workers: int | None = None) -> Record:
                                 upper=False))
         if "lammps" in row:
             mine, peer = _spread(row["graindem"]["angle"]), _spread(row["lammps"]["angle"])
-            sem = pooled * math.sqrt(1.0 / mine.n + 1.0 / peer.n)
+            sem = scatter * math.sqrt(1.0 / mine.n + 1.0 / peer.n)
             rec.checks.append(Bound(f"Fr = {row['froude']:g}: |mean angle - LAMMPS's| [deg], at most {CONFIDENCE:g} "
-                                    f"standard errors of the difference, the scatter pooled over Fr and codes "
-                                    f"({pooled:.2g} deg) (graindem {mine:.3g}, LAMMPS {peer:.3g})",
+                                    f"standard errors of the difference, the scatter pooled over Fr and codes or "
+                                    f"{drum.ANGLE_SCATTER:g} deg if more ({scatter:.2g} deg) (graindem {mine:.3g}, "
+                                    f"LAMMPS {peer:.3g})",
                                     abs(mine.mean - peer.mean), CONFIDENCE * sem, 0.0))
     _rise(rec, f"angle from Fr = {rows[0]['froude']:g} to {rows[-1]['froude']:g} (it grows with Fr)",
           _spread(rows[0]["graindem"]["angle"]), _spread(rows[-1]["graindem"]["angle"]), 1.0)
@@ -127,7 +129,8 @@ def t21_drum(out: Path, quick: bool, workers: int | None = None) -> Record:
                  "(Yang, Zou and Yu 2003, Powder Technol. 130:138). No published angle for this drum (size, friction, "
                  "no end walls) was found, so the angle itself is compared with LAMMPS's for the same drum from the "
                  "same settled beds: the means within 3 standard errors of their difference, from the seed-to-seed "
-                 "scatter pooled over the Froude numbers and the two codes.")
+                 "scatter pooled over the Froude numbers and the two codes, or from the scatter measured over 6 "
+                 f"realisations a case ({drum.ANGLE_SCATTER:g} deg, drum.ANGLE_SCATTER) where that is larger.")
     return rec
 
 
