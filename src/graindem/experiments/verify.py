@@ -1021,7 +1021,7 @@ def t19_rolling_models(out: Path, quick: bool) -> Record:
     return rec
 
 
-TESTS: dict[str, Callable[..., Record]] = {
+TESTS: dict[str, Callable[..., Record]] = dict(sorted({
     "T1": t1_two_spheres,
     "T2": t2_sphere_plane,
     "T3": t3_restitution,
@@ -1041,8 +1041,7 @@ TESTS: dict[str, Callable[..., Record]] = {
     "T18": t18_plates,
     "T19": t19_rolling_models,
     **verify_bulk.TESTS,
-}
-TESTS = dict(sorted(TESTS.items(), key=lambda item: int(item[0][1:])))
+}.items(), key=lambda item: int(item[0][1:])))
 
 FULL_ONLY = tuple(verify_bulk.TESTS)
 """Tests that ``--quick`` leaves out: bulk flows over several seeds that take minutes
