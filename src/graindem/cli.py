@@ -170,13 +170,10 @@ def _dispatch(args: argparse.Namespace) -> int:
 def _enter_portable_mode(args: argparse.Namespace) -> None:
     """Make sure this process is in the portable mode: start the command again in its environment (the
     console script) or refuse (a call from Python, which cannot change how its own process started)."""
-    gaps = portable.missing()
-    if not gaps:
+    if not portable.missing():
         return
     if not args.reexec:
-        raise InputError(f"the portable mode is set when a process starts, and this one lacks {', '.join(gaps)}: "
-                         "run the 'graindem' command, or Python under 'graindem portable -- python ...'",
-                         key="--portable")
+        portable.require("--portable")
     logging.getLogger("graindem").info("restarting in the portable mode")
     sys.stdout.flush()
     os.execve(sys.executable, [sys.executable, "-m", "graindem", *sys.argv[1:]],

@@ -32,6 +32,8 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 
+from .errors import InputError
+
 PORTABLE_FLAG = "GRAINDEM_PORTABLE"
 """Environment variable that turns off the contact loops' fast-math flags (``"1"``)."""
 
@@ -96,4 +98,13 @@ def missing() -> list[str]:
     return gaps
 
 
-__all__ = ["generic_environment", "missing", "portable_environment", "requested"]
+def require(key: str) -> None:
+    """Raise :class:`InputError` (for the input ``key``) naming what this process lacks, unless it is in the
+    portable mode: a process cannot enter it once started, so the fix is to start it again in it."""
+    if gaps := missing():
+        raise InputError(f"the portable mode is set when a process starts, and this one lacks {', '.join(gaps)}: "
+                         "run the 'graindem' command (it restarts itself in the portable mode), or start Python "
+                         "with 'graindem portable -- python ...'", key=key)
+
+
+__all__ = ["generic_environment", "missing", "portable_environment", "require", "requested"]

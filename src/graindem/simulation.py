@@ -57,7 +57,7 @@ from .neighbor import VerletList
 from .neighbor.order import morton_order
 from .neighbor.verlet import pair_keys
 from .particles import Particles
-from .portable import missing as missing_portable_settings
+from .portable import require as require_portable
 from .walls import CYLINDER, PLANE, Walls
 
 __all__ = ["Simulation", "ContactType", "contact_kinds", "contact_types", "INTEGRATORS"]
@@ -384,11 +384,8 @@ class Simulation:
         energy_ledger: bool = True,
         portable: bool = False,
     ):
-        if portable and (gaps := missing_portable_settings()):
-            raise InputError("the portable mode is set when a process starts, and this one lacks "
-                             f"{', '.join(gaps)}: run the scenario with 'graindem run' (it restarts itself in the "
-                             "portable mode), or start Python with 'graindem portable -- python ...'",
-                             key="simulation.portable")
+        if portable:
+            require_portable("simulation.portable")
         self.portable = bool(portable)
         """Whether the run was asked to be portable (the ``portable`` parameter, checked at the start)."""
         self.particles = particles
