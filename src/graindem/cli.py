@@ -79,6 +79,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     args.reexec = argv is None
     logging.basicConfig(level=logging.WARNING, format="graindem: %(levelname)s: %(message)s")
+    _show_compiles()
     try:
         return _dispatch(args)
     except GraindemError as exc:
@@ -86,6 +87,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"graindem: error: {exc}", file=sys.stderr)
         return exc.exit_code
+
+
+def _show_compiles() -> None:
+    """Show the messages of :mod:`graindem.compiling` (a first run's compile) as lines of their own."""
+    compile_log = logging.getLogger("graindem.compile")
+    if not compile_log.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("graindem: %(message)s"))
+        compile_log.addHandler(handler)
+    compile_log.setLevel(logging.INFO)
+    compile_log.propagate = False
 
 
 def _dispatch(args: argparse.Namespace) -> int:

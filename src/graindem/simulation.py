@@ -24,8 +24,9 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from . import analytic
+from . import analytic, compiling, warmup
 from ._kernels.adhesion import jkr_separation_overlap
+from ._kernels.cells import find_pairs
 from ._kernels.contacts import (
     ACTING,
     DISSIPATED_ADHESION,
@@ -47,15 +48,16 @@ from ._kernels.contacts import (
     worst_overlap,
 )
 from ._kernels.history import active_rows, carry_rows
-from ._kernels.integrate import drift, kick, total_forces
+from ._kernels.integrate import drift, integration_kernels, kick, total_forces
 from ._kernels.law import NHIST, NHIST_ROLLING, NORMAL, ODD_COLUMNS, VIMPACT
 from ._kernels.rows import INDEX
+from ._kernels.twins import use_parallel
 from .contact import ContactLaw, HertzMindlinContact
 from .contact.table import ALPHA, COHESION, E_STAR, GAMMA_T, HERTZ_MINDLIN, LAW, MU_ROLL, WORK_OF_ADHESION
 from .errors import InputError, NonFiniteStateError, UnphysicalContactError, UnstableError
 from .neighbor import VerletList
 from .neighbor.order import morton_order
-from .neighbor.verlet import pair_keys
+from .neighbor.verlet import ALL_PAIRS_UP_TO, pair_keys
 from .particles import Particles
 from .portable import require as require_portable
 from .walls import CYLINDER, PLANE, Walls
@@ -277,17 +279,19 @@ class _ContactArrays:
             self.report = np.empty((len(self.index), NREPORT))
         return self.report
 
-    def keep_acting(self, threads: int) -> None:
+    def keep_acting(self, threads: int, parallel: bool) -> None:
         """Drop the rows of the contacts that do not act (a rebuild carries only the others over), so that
-        the old and the new history do not both exist in full (the peak memory of a rebuild)."""
-        self.index, self.history = active_rows(self.index, self.history, self.state, threads)
+        the old and the new history do not both exist in full (the peak memory of a rebuild). ``parallel``
+        picks the compiled version (:mod:`graindem._kernels.twins`)."""
+        self.index, self.history = active_rows.pick(parallel)(self.index, self.history, self.state, threads)
         self.state = np.full(len(self.index), ACTING, np.int8)
         self.live = np.empty(len(self.index), np.uint32)
 
-    def remapped(self, index: NDArray[np.int32], n: int, threads: int) -> _ContactArrays:
+    def remapped(self, index: NDArray[np.int32], n: int, threads: int, parallel: bool) -> _ContactArrays:
         """The contacts ``index`` (sorted by key, ``n`` above every particle and wall index), with the
         histories of those that act carried over."""
-        return _ContactArrays(index, *carry_rows(self.index, self.history, self.state, index, n, threads))
+        carry = carry_rows.pick(parallel)
+        return _ContactArrays(index, *carry(self.index, self.history, self.state, index, n, threads))
 
     def renumbered(self, new_index: NDArray[np.int64], n: int) -> _ContactArrays:
         """The same contacts after the particles were renumbered (particle k is now ``new_index[k]``),
@@ -357,6 +361,9 @@ class Simulation:
         with the same package versions and threads. It is set when the process starts (``graindem run``
         restarts itself in it; ``graindem portable -- python script.py`` for a script), so this only
         checks that the process is in it, and refuses to start otherwise.
+    parallel_kernels : use the kernels compiled as parallel regions (True) or their serial twins (False), which
+        give the same bits; by default the parallel ones on several threads or from 4,000 particles, where their
+        speed counts for more than their longer first compile (:mod:`graindem._kernels.twins`).
     """
 
     def __init__(
@@ -383,6 +390,7 @@ class Simulation:
         reorder_every: int = 0,
         energy_ledger: bool = True,
         portable: bool = False,
+        parallel_kernels: bool | None = None,
     ):
         if portable:
             require_portable("simulation.portable")
@@ -421,6 +429,9 @@ class Simulation:
         self.inv_mass = particles.inverse_mass
         self.inv_inertia = particles.inverse_inertia
         self.threads = _resolve_threads(threads)
+        self.parallel_kernels = use_parallel(self.threads, n) if parallel_kernels is None else bool(parallel_kernels)
+        """Whether the run uses the kernels compiled as parallel regions or their serial twins (the
+        ``parallel_kernels`` parameter; by default :func:`graindem._kernels.twins.use_parallel`)."""
         # force and torque buffers [slot, particle, component]: one per chunk of the contact loops and one
         # more. After the reduction the total is in slot _slot; the slot before it holds the previous total,
         # which the contact law reads, while the next step's chunks write the others
@@ -447,7 +458,7 @@ class Simulation:
         # the contact loops compiled without the Hertz-Mindlin law, cohesion and rolling resistance when no pair
         # has them (the same forces, faster)
         extended = bool(np.any(hertz) or np.any(self.table[:, :, COHESION] > 0.0) or self._rolling)
-        self._loops = contact_loops(extended, self.ledger)
+        self._loops = contact_loops(extended, self.ledger, self.parallel_kernels)
         self._adhesion_range = _adhesion_range(self.table, float(everyone.radius.max(initial=0.0)))
 
         # walls whose point follows a table of displacements (piecewise linear in time) from where they start
@@ -484,7 +495,7 @@ class Simulation:
                 f"must exceed the range of the JKR adhesion, {self._adhesion_range:.4g} m (a formed contact holds "
                 f"until its overlap is -delta_c): set skin to at least {2.0 * self._adhesion_range:.3g} m",
                 key="simulation.skin")
-        self.neighbors = VerletList(skin, self.threads, self.box_lo, self.period)
+        self.neighbors = VerletList(skin, self.threads, self.box_lo, self.period, self.parallel_kernels)
         if not (isinstance(reorder_every, (int, np.integer)) and reorder_every >= 0):
             raise InputError(f"must be a whole number of steps >= 0 (0 = never), got {reorder_every!r}",
                              key="simulation.reorder_every")
@@ -500,6 +511,13 @@ class Simulation:
             self._closing = self._closing_speed()
         self.time = 0.0
         self.step_count = 0
+        used = self._kernels_used()
+        both = len(self.walls) and len(particles) > ALL_PAIRS_UP_TO  # the two jobs of graindem.warmup, no more
+        if both and any(not k.overloads for k in used) and warmup.enabled() and warmup.default_jobs() > 1:
+            # two processes compile the pair and the wall kernels at once (once per machine: graindem.warmup)
+            compiling.warm_ahead(warmup.Kind(extended, self.ledger, self.parallel_kernels, self.threads),
+                                 min(2, warmup.default_jobs()))
+        compiling.expect(used)
         self._rebuild_neighbors()
         self._check_start(max_initial_overlap)
 
@@ -522,6 +540,19 @@ class Simulation:
         self._check_contacts(*self._last_guard)
         self._energy_start = self.energy_ledger() if self.ledger else None
         self._energy_scale = 0.0
+
+    def _kernels_used(self) -> list:
+        """The compiled kernels that the steps of this run call (what :mod:`graindem.compiling` counts)."""
+        par = self.parallel_kernels
+        used = [self._loops.pair_forces, active_rows.pick(par), carry_rows.pick(par), total_forces.pick(par),
+                *integration_kernels(self.threads)]
+        if len(self.walls):
+            used.append(self._loops.wall_forces)
+        if len(self.particles) > ALL_PAIRS_UP_TO:
+            used.append(find_pairs.pick(par))
+        if self._rolling and self.ledger:
+            used.append(rolling_work.pick(par))
+        return used
 
     # ---------------------------------------------------------------- set-up checks
     def _check_planar(self) -> None:
@@ -600,15 +631,16 @@ class Simulation:
         self._shear_travel = 0.0
         if np.any(self.period > 0.0):
             self._wrap_into_box()
-        self.pairs.keep_acting(self.threads)
-        self.wall_contacts.keep_acting(self.threads)
+        self.pairs.keep_acting(self.threads, self.parallel_kernels)
+        self.wall_contacts.keep_acting(self.threads, self.parallel_kernels)
         if renumber and self.reorder_every and (self._reordered_at < 0 or
                                    self.step_count - self._reordered_at >= self.reorder_every):
             self._reorder()
         self.neighbors.build(p.position, p.radius, wl, self.shear)
         n = max(len(p), len(wl), 1)
-        self.pairs = self.pairs.remapped(self.neighbors.pairs, n, self.threads)
-        self.wall_contacts = self.wall_contacts.remapped(self.neighbors.wall_pairs, n, self.threads)
+        self.pairs = self.pairs.remapped(self.neighbors.pairs, n, self.threads, self.parallel_kernels)
+        self.wall_contacts = self.wall_contacts.remapped(self.neighbors.wall_pairs, n, self.threads,
+                                                         self.parallel_kernels)
         self._bounds[-1] = self.pairs.index.shape[0]  # one thread: one chunk of every pair
 
     def _reorder(self) -> None:
@@ -677,18 +709,32 @@ class Simulation:
         if self.threads > 1:
             balanced_bounds(c.state, self._bounds)
         loops = self._loops
-        loops.pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
-                          self.inv_inertia, p.material, self.table, c.history, c.state, correct_timing, self.dt,
-                          self._reach, self._adhesion_range, self._spin, self._bounds, f_pool, t_pool, first,
-                          self._guard, self._energy, self.period, self.shear, c.live,
-                          c.reporting() if record else _NO_REPORT, record)
+        # a loop without candidates has nothing to do, and a run that never has any (no walls, one particle)
+        # nothing to compile: what it would write for none is written here
+        if len(c.index):
+            loops.pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
+                              self.inv_inertia, p.material, self.table, c.history, c.state, correct_timing, self.dt,
+                              self._reach, self._adhesion_range, self._spin, self._bounds, f_pool, t_pool, first,
+                              self._guard, self._energy, self.period, self.shear, c.live,
+                              c.reporting() if record else _NO_REPORT, record)
+        else:
+            for chunk in range(self.threads):  # the buffers that the pair loop clears and the wall loop adds to
+                f_pool[(first + chunk) % f_pool.shape[0]] = 0.0
+                t_pool[(first + chunk) % t_pool.shape[0]] = 0.0
+            self._guard[:] = (0.0, -1.0, -1.0)
+            self._energy[:] = 0.0
         c = self.wall_contacts
-        loops.wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
-                          self.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge, wl.velocity,
-                          wl.omega, wl.centre, wl.material, self.table, c.history, c.state, correct_timing, self.dt,
-                          self._reach, self._adhesion_range, self._spin, f_pool, t_pool, first, self._wall_guard,
-                          self._wall_energy, c.reporting() if record else _NO_REPORT, record)
-        total_forces(f_pool, t_pool, first, p.mass, self.inv_mass, self.gravity)
+        if len(c.index):
+            loops.wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
+                              self.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge,
+                              wl.velocity, wl.omega, wl.centre, wl.material, self.table, c.history, c.state,
+                              correct_timing, self.dt, self._reach, self._adhesion_range, self._spin, f_pool,
+                              t_pool, first, self._wall_guard, self._wall_energy,
+                              c.reporting() if record else _NO_REPORT, record)
+        else:
+            self._wall_guard[:] = (0.0, -1.0, -1.0)
+            self._wall_energy[:] = 0.0
+        total_forces.pick(self.parallel_kernels)(f_pool, t_pool, first, p.mass, self.inv_mass, self.gravity)
         self._last_guard = (worst_contact(self._guard), worst_contact(self._wall_guard))
         if not self.ledger:
             return
@@ -696,9 +742,9 @@ class Simulation:
         if self._rolling:
             # the force loops booked what EPSD springs gave up; here the work of every rolling torque
             for c in (self.pairs, self.wall_contacts):
-                dissipated, driven = rolling_work(c.index, p.omega, self.torque, self.inv_inertia, p.material,
-                                                  wl.material, wl.omega, self.table, c.history, c.state, self.dt,
-                                                  self.threads)
+                work = rolling_work.pick(self.parallel_kernels)
+                dissipated, driven = work(c.index, p.omega, self.torque, self.inv_inertia, p.material, wl.material,
+                                          wl.omega, self.table, c.history, c.state, self.dt, self.threads)
                 energy[DISSIPATED_ROLLING] += dissipated
                 energy[WALL_WORK] += driven
         self._dissipation_last = energy[:STORED]

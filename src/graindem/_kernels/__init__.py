@@ -4,15 +4,19 @@ compiled with ``cache=True`` so that runs and tests do not recompile (DESIGN.md,
 Numba's file cache checks only the source file of each function itself, not the functions it calls in
 other modules, so an edit to ``law.py`` would leave the cached pair loops of ``contacts.py`` stale. The
 cache therefore lives in a directory named after a hash of every kernel source: any edit starts a fresh
-cache. ``NUMBA_CACHE_DIR``, when set, is the root of these directories.
+cache. ``NUMBA_CACHE_DIR``, when set, is the root of these directories. Where it cannot be written, the kernels
+are compiled into a temporary directory for the one process, with a warning.
 
 :data:`PORTABLE` (``GRAINDEM_PORTABLE=1`` when this package is imported) compiles the contact loops without
 fast-math flags (:mod:`graindem.portable`); those kernels have a cache of their own. The target CPU is in
 Numba's own cache key, so kernels for the host and for the generic CPU share a directory.
 """
 
+import atexit
 import hashlib
 import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import numba
@@ -34,4 +38,33 @@ def _cache_dir() -> str:
     return os.path.join(root, "numba-" + digest.hexdigest()[:16])
 
 
-numba.config.CACHE_DIR = _cache_dir()
+def _writable(directory: str) -> bool:
+    """Whether files can be created in ``directory`` (made if missing)."""
+    try:
+        os.makedirs(directory, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=directory):
+            return True
+    except OSError:
+        return False
+
+
+UNWRITABLE_CACHE: str | None = None
+"""The cache directory that could not be written, where the kernels are compiled for each run instead (None:
+the cache works). :mod:`graindem.compiling` says so when it announces a compile."""
+
+
+def _choose_cache_dir() -> str:
+    """The cache directory, or, where it cannot be written (a read-only home or cache folder), a temporary one
+    that lasts as long as the process: the kernels are then compiled at every run instead of failing when Numba
+    cannot save them."""
+    global UNWRITABLE_CACHE
+    directory = _cache_dir()
+    if _writable(directory):
+        return directory
+    UNWRITABLE_CACHE = directory
+    fallback = tempfile.mkdtemp(prefix="graindem-numba-")
+    atexit.register(shutil.rmtree, fallback, ignore_errors=True)
+    return fallback
+
+
+numba.config.CACHE_DIR = _choose_cache_dir()

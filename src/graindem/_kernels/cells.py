@@ -14,6 +14,7 @@ cover the three next to a particle's cell are searched.
 import numpy as np
 from numba import njit, prange
 
+from .twins import twins
 from .vec3 import dot, sheared_image, sub
 
 
@@ -106,7 +107,7 @@ def _scan_column(i, row, z0, z_count, z_wraps, nz, x, radius, skin, period, shea
     return count
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@twins(cache=True, error_model="numpy")
 def find_pairs(x, radius, skin, lo, cell_size, n_cells, period, shear, pairs, n_chunks):
     """Write the candidate pairs into ``pairs`` (capacity, 2); returns (how many there are, the capacity
     that would have been enough). ``shear`` (2,) is the Lees-Edwards offset and velocity

@@ -33,6 +33,7 @@ from .law import (
     rolling_torque,
 )
 from .surfaces import wall_gap
+from .twins import Twins, twins
 from .vec3 import add, axpy, cross, dot, load, periods_up, scale, sheared_image, sub
 
 # columns of the energy sums [J] the contact loops return for the ledger
@@ -125,7 +126,7 @@ def _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n, fn, h, prm,
     return torque, stored, released
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@twins(cache=True, error_model="numpy")
 def rolling_work(index, w, t_total, inv_inertia, material, wall_material, wall_omega, table, hist, state, dt,
                  n_chunks):
     """(energy the rolling-resistance torques of these contacts (pairs, or walls as j = -1 - k) take out in
@@ -215,7 +216,7 @@ class ContactLoops(NamedTuple):
     wall_forces: Callable
 
 
-def contact_loops(extended: bool, ledger: bool) -> ContactLoops:
+def contact_loops(extended: bool, ledger: bool, parallel: bool) -> ContactLoops:
     """The pair and wall contact loops compiled for one kind of run; each flag is a constant of the compiled code
     (a closure variable: Numba freezes it and caches each version apart), so what a run does not need is left out
     of its loops entirely, not branched over: a branch never taken still costs the code around it registers.
@@ -228,19 +229,22 @@ def contact_loops(extended: bool, ledger: bool) -> ContactLoops:
         energy sums read, is left out (the same bed: 0.957 against 1.061 ms a pair loop with both flags off, two
         alternating runs of three). The forces are then the same but for the last bit of some: a product that
         the ledger also read is fused into a multiply-add once it has one use.
+    parallel : the versions compiled as parallel regions, else their serial twins (:mod:`graindem._kernels.twins`).
 
-    Built once per pair of flags; compiled at the first call."""
-    return _compiled_loops(bool(extended), bool(ledger))
+    Built once per pair of flags; each loop is compiled at its first call (a run without walls never compiles
+    the wall loop)."""
+    pair_forces, wall_forces = _compiled_loops(bool(extended), bool(ledger))
+    return ContactLoops(pair_forces.pick(parallel), wall_forces.pick(parallel))
 
 
 @cache
-def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
-    """:func:`contact_loops`, once per pair of flags (given in this order, as bools)."""
+def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
+    """The twins of the pair and the wall loop of :func:`contact_loops`, once per pair of flags (given in this
+    order, as bools)."""
 
-    # parallel=True also for one thread: the outlined loop of a parallel region compiles to faster code here
-    # (measured 1.9 against 2.6 ms per step on the dense 8000-particle bed), and with OpenMP a region costs
-    # under 2 us. Without OpenMP, Numba falls back to its workqueue layer at about 0.1 ms per region.
-    @njit(cache=True, error_model="numpy", parallel=True, fastmath=CONTACT_MATH)
+    # with OpenMP a parallel region costs under 2 us; without it, Numba falls back to its workqueue layer at
+    # about 0.1 ms per region
+    @twins(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
     def pair_forces(
         pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, table, hist, state, correct_timing,
         dt, reach, adhesion_range, spin, bounds, f_pool, t_pool, first, guard, energy, period, shear, live, report,
@@ -386,7 +390,7 @@ def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
                          e_rolling, e_adhesion, e_shear, e_stored)
 
 
-    @njit(cache=True, error_model="numpy", parallel=True, fastmath=CONTACT_MATH)
+    @twins(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
     def wall_forces(
         wall_pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, wall_point, wall_normal,
         wall_shape, wall_size, wall_edge, wall_velocity, wall_omega, wall_centre, wall_material, table, hist, state,
@@ -488,7 +492,7 @@ def _compiled_loops(extended: bool, ledger: bool) -> ContactLoops:
             _store_chunk(guard, energy, c, worst, worst_q, crossed_q, e_normal, e_tangential, e_friction,
                          e_rolling, e_adhesion, e_wall, e_stored)
 
-    return ContactLoops(pair_forces, wall_forces)
+    return pair_forces, wall_forces
 
 
 @njit(cache=True, error_model="numpy")

@@ -11,6 +11,7 @@ from numba import njit, prange
 
 from .contacts import ACTING, IDLE
 from .rows import INDEX
+from .twins import twins
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -29,7 +30,7 @@ def contact_keys(index, n):
     return keys
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@twins(cache=True, error_model="numpy")
 def active_rows(index, history, state, n_chunks):
     """(index, history) of the contacts whose state is not IDLE, in their order: what a rebuild carries
     over, so that the old and the new history never exist in full at once. ``n_chunks`` contiguous ranges
@@ -71,7 +72,7 @@ def _first_not_below(index, key, n):
     return lo
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@twins(cache=True, error_model="numpy")
 def carry_rows(old_index, old_history, old_state, new_index, n, n_chunks):
     """(history, state) of the contacts ``new_index``: each row of ``old_history`` whose ``old_state`` is not
     IDLE copied to the row of the same contact and marked ACTING, every other row zero and IDLE (a new

@@ -20,6 +20,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .twins import twins
+
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, bound, start, stop):
@@ -109,6 +111,11 @@ def kick(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, n_chunks=1,
     return _kick_chunks(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, bound, n_chunks)
 
 
+def integration_kernels(n_chunks: int) -> tuple:
+    """The compiled kernels that :func:`kick` and :func:`drift` call on ``n_chunks`` chunks."""
+    return (_kick_serial, _drift_serial) if n_chunks == 1 else (_kick_chunks, _drift_chunks)
+
+
 def drift(x, v, dt, x_ref, n_chunks=1):
     """x += dt v, split as :func:`kick`. Returns (largest squared displacement from x_ref [m^2], True if
     every x and v is finite)."""
@@ -117,7 +124,7 @@ def drift(x, v, dt, x_ref, n_chunks=1):
     return _drift_chunks(x, v, dt, x_ref, n_chunks)
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@twins(cache=True, error_model="numpy")
 def total_forces(f_pool, t_pool, first, mass, inv_mass, gravity):
     """Sum the per-chunk contact force and torque buffers (the C chunks of pools (C + 1, n, 3) that start
     at slot ``first``: :func:`graindem._kernels.contacts.chunk_buffer`) into chunk 0, in chunk order (the

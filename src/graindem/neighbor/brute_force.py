@@ -1,4 +1,5 @@
-"""O(n^2) reference pair search, used only by tests to check the cell list."""
+"""O(n^2) pair search: the reference the tests check the cell list against, and the search of systems of a few
+particles (:data:`graindem.neighbor.verlet.ALL_PAIRS_UP_TO`), which it spares a compiled kernel."""
 
 from __future__ import annotations
 

@@ -16,7 +16,7 @@ at most this many per particle, which keeps memory O(n) at the price of a few mo
 def cell_list_pairs(
     x: NDArray[np.float64], radius: NDArray[np.float64], skin: float, capacity_hint: int = 0, threads: int = 1,
     box_lo: NDArray[np.float64] | None = None, period: NDArray[np.float64] | None = None,
-    shear: NDArray[np.float64] | None = None,
+    shear: NDArray[np.float64] | None = None, parallel: bool | None = None,
 ) -> NDArray[np.int32]:
     """All pairs i < j with |x_i - x_j| < R_i + R_j + skin [m], sorted by (i, j); shape (P, 2). Along the
     axes where ``period`` (3,) is > 0 the box [box_lo, box_lo + period) is periodic and the distance is the
@@ -25,7 +25,8 @@ def cell_list_pairs(
 
     ``capacity_hint`` sizes the first try of the output buffer; if it is too small the kernel reports the
     capacity needed and the search runs once more with a buffer of that size. ``threads`` share the
-    search (the result does not depend on their number).
+    search (the result does not depend on their number); ``parallel`` picks the compiled version
+    (:mod:`graindem._kernels.twins`; by default the parallel one on several threads).
     """
     n = x.shape[0]
     if n < 2:
@@ -54,10 +55,11 @@ def cell_list_pairs(
     # cells at least as wide as the cut-off, spread to fill the extent (exactly the period where periodic)
     cell_size = np.where(periodic, extent / n_cells, max(cell, float(np.max((extent / n_cells)[~periodic],
                                                                               initial=0.0))))
+    search = find_pairs.pick(threads > 1 if parallel is None else parallel)
     # at least a row for each thread's share of the buffer (find_pairs)
     pairs = np.empty((max(capacity_hint if capacity_hint > 0 else 8 * n, threads), 2), INDEX)
-    count, needed = find_pairs(x, radius, skin, lo, cell_size, n_cells, period, shear, pairs, threads)
+    count, needed = search(x, radius, skin, lo, cell_size, n_cells, period, shear, pairs, threads)
     if needed > pairs.shape[0]:
         pairs = np.empty((needed, 2), INDEX)
-        count, needed = find_pairs(x, radius, skin, lo, cell_size, n_cells, period, shear, pairs, threads)
+        count, needed = search(x, radius, skin, lo, cell_size, n_cells, period, shear, pairs, threads)
     return pairs[:count].copy()  # trimmed: the list lives until the next rebuild

@@ -11,7 +11,12 @@ from .._kernels.history import carry_rows, contact_keys
 from .._kernels.rows import INDEX
 from .._kernels.surfaces import wall_candidates as _wall_candidates
 from ..walls import Walls
+from .brute_force import brute_force_pairs
 from .cell_list import cell_list_pairs
+
+ALL_PAIRS_UP_TO = 32
+"""Up to this many particles the pair search tests all pairs with NumPy (32 particles: 496 pairs, 0.16 ms here),
+which needs no compiled kernel: a first run of a few particles does not wait for the cell list's (5 s here)."""
 
 
 def pair_keys(pairs: NDArray[np.int32], n: int) -> NDArray[np.int64]:
@@ -27,7 +32,7 @@ def remap_history(
     """(history, state) for ``new_pairs``: rows carried over by key where the contact was listed and acting
     before (``old_state`` not IDLE), zero and IDLE for the others (a new candidate cannot be touching: it was
     farther apart than the skin)."""
-    return carry_rows(old_pairs, old_history, old_state, new_pairs, n, 1)
+    return carry_rows.serial(old_pairs, old_history, old_state, new_pairs, n, 1)
 
 
 def wall_candidates(x: NDArray[np.float64], radius: NDArray[np.float64], walls: Walls,
@@ -40,15 +45,17 @@ def wall_candidates(x: NDArray[np.float64], radius: NDArray[np.float64], walls: 
 
 class VerletList:
     """Candidate contacts with a skin [m]: ``pairs`` (P, 2) and ``wall_pairs`` (Q, 2), both sorted; the
-    pair search is shared by ``threads``; the box [box_lo, box_lo + period) is periodic along the axes
+    pair search is shared by ``threads`` and uses the ``parallel`` compiled version or not
+    (:func:`graindem.neighbor.cell_list_pairs`); the box [box_lo, box_lo + period) is periodic along the axes
     where ``period`` > 0."""
 
     def __init__(self, skin: float, threads: int = 1, box_lo: NDArray[np.float64] | None = None,
-                 period: NDArray[np.float64] | None = None):
+                 period: NDArray[np.float64] | None = None, parallel: bool | None = None):
         if not skin > 0.0:
             raise ValueError("skin must be > 0")
         self.skin = float(skin)
         self.threads = int(threads)
+        self.parallel = parallel
         self.box_lo = np.zeros(3) if box_lo is None else np.asarray(box_lo, dtype=np.float64)
         self.period = np.zeros(3) if period is None else np.asarray(period, dtype=np.float64)
         self.pairs = np.zeros((0, 2), INDEX)
@@ -71,9 +78,15 @@ class VerletList:
     def build(self, x: NDArray[np.float64], radius: NDArray[np.float64], walls: Walls,
               shear: NDArray[np.float64] | None = None) -> None:
         """Rebuild both lists from positions x [m], the walls and the Lees-Edwards ``shear`` (offset [m],
-        velocity [m/s]; :func:`graindem.neighbor.cell_list_pairs`)."""
-        self.pairs = cell_list_pairs(x, radius, self.skin, capacity_hint=self._capacity_hint(len(x)),
-                                     threads=self.threads, box_lo=self.box_lo, period=self.period, shear=shear)
+        velocity [m/s]; :func:`graindem.neighbor.cell_list_pairs`); up to :data:`ALL_PAIRS_UP_TO` particles,
+        the pairs by :func:`graindem.neighbor.brute_force_pairs`."""
+        if len(x) <= ALL_PAIRS_UP_TO:
+            offset = 0.0 if shear is None else float(shear[0])
+            self.pairs = brute_force_pairs(x, radius, self.skin, self.period, shear_offset=offset)
+        else:
+            self.pairs = cell_list_pairs(x, radius, self.skin, capacity_hint=self._capacity_hint(len(x)),
+                                         threads=self.threads, box_lo=self.box_lo, period=self.period,
+                                         shear=shear, parallel=self.parallel)
         self.wall_pairs = wall_candidates(x, radius, walls, self.skin)
         self.reference_position = x.copy()
         self.builds += 1

@@ -1,0 +1,178 @@
+"""What a user sees while graindem's kernels compile: a line before, progress on a terminal, a line after.
+
+Numba compiles a kernel at its first call and keeps the machine code in graindem's cache
+(:mod:`graindem._kernels`), so only a first run on a machine (or after an upgrade or an edit of a kernel) waits.
+Numba reports each compile that the cache could not spare (its ``numba:compile`` event); this module listens
+and, at the first one in a process, logs on ``graindem.compile``:
+
+    compiling graindem's kernels for this CPU (znver4), once: about 14 s; cached in ~/.cache/graindem/...
+
+On a terminal (stderr) a line below it counts the seconds and names the kernel being compiled; when the
+compiles end, one more line says how many took how long. The command line shows the ``graindem.compile``
+messages (``--quiet`` too: they are not a progress bar); from Python they go where logging sends them.
+
+The estimate is the sum of :data:`COMPILE_SECONDS` over the kernels that the run will call and this process has
+not loaded (:func:`expect`), as measured on a 2-core AMD EPYC (Zen 4) of the project's CI.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+import threading
+import time
+from collections.abc import Iterable
+from typing import Any
+
+import numba
+from numba.core import event
+
+from ._kernels import UNWRITABLE_CACHE
+
+log = logging.getLogger("graindem.compile")
+
+COMPILE_SECONDS = {
+    "pair_forces_serial": 9.0, "wall_forces_serial": 9.0, "find_pairs_serial": 5.0,
+    "pair_forces": 27.0, "wall_forces": 25.0, "find_pairs": 12.0,
+    "active_rows": 2.3, "total_forces": 2.3, "carry_rows": 1.2, "rolling_work": 2.0, "_kick_serial": 0.4,
+    "_drift_serial": 0.4,
+}
+"""Seconds to compile each kernel (by its Python name) with a cold cache; 1 s for any other
+(``benchmarks/compile_profile.py`` measures them)."""
+
+TICK = 0.5
+"""Seconds between updates of the terminal's progress line."""
+
+
+def _is_ours(dispatcher: Any) -> bool:
+    return getattr(dispatcher.py_func, "__module__", "").startswith("graindem.")
+
+
+def _name(dispatcher: Any) -> str:
+    """The kernel's name: the last part of its qualified name (``pair_forces_serial`` for a serial twin)."""
+    return dispatcher.py_func.__qualname__.rsplit(".", 1)[-1]
+
+
+class _Reporter(event.Listener):
+    """Listens to Numba's compile events; the outermost compile of a graindem kernel is what it counts."""
+
+    def __init__(self) -> None:
+        self.expected: list[Any] = []
+        self.depth = 0
+        self.started: float | None = None  # when the current burst of compiles began
+        self.current = ""
+        self.done = 0
+        self.ticker: threading.Thread | None = None
+        self.lock = threading.Lock()
+
+    def estimate(self) -> float:
+        """Seconds the expected kernels not yet loaded in this process take to compile."""
+        return sum(COMPILE_SECONDS.get(_name(d), 1.0) for d in self.expected if not d.overloads)
+
+    def begin(self, about: float, how: str = "") -> None:
+        """Open a burst of compiles: the line that says so (``about`` seconds, ``how`` appended), and the ticker
+        on a terminal."""
+        self.started = time.perf_counter()
+        self.done = 0
+        cpu = numba.config.CPU_NAME or _host_cpu()
+        if UNWRITABLE_CACHE is None:
+            log.info("compiling graindem's kernels for this CPU (%s), once: about %.0f s%s; cached in %s",
+                     cpu, about, how, numba.config.CACHE_DIR)
+        else:
+            log.warning("compiling graindem's kernels for this CPU (%s), about %.0f s, for this run only: the cache "
+                        "%s cannot be written (set NUMBA_CACHE_DIR or XDG_CACHE_HOME to a writable folder to keep "
+                        "them)", cpu, about, UNWRITABLE_CACHE)
+        if sys.stderr.isatty():
+            self.ticker = threading.Thread(target=self._tick, daemon=True)
+            self.ticker.start()
+
+    def on_start(self, ev: event.Event) -> None:
+        dispatcher = ev.data["dispatcher"]
+        self.depth += 1
+        if self.depth > 1 or not _is_ours(dispatcher):
+            return
+        with self.lock:
+            self.current = _name(dispatcher)
+            if self.started is None:
+                self.begin(max(self.estimate(), COMPILE_SECONDS.get(self.current, 1.0)))
+
+    def on_end(self, ev: event.Event) -> None:
+        self.depth -= 1
+        if self.depth > 0 or not _is_ours(ev.data["dispatcher"]):
+            return
+        with self.lock:
+            self.done += 1
+            self.current = ""
+        if not any(not d.overloads for d in self.expected):
+            self.finish()
+
+    def finish(self, what: str = "") -> None:
+        """Close the current burst of compiles: its last line (``what`` was compiled; by default the count of
+        kernels), and the ticker stopped."""
+        with self.lock:
+            if self.started is None:
+                return
+            seconds = time.perf_counter() - self.started
+            self.started = None
+            ticker, self.ticker = self.ticker, None
+        if ticker is not None:
+            ticker.join()
+            sys.stderr.write("\r\033[K")
+        what = what or f"{self.done} kernel{'' if self.done == 1 else 's'}"
+        log.info("compiled %s in %.1f s", what, seconds)
+
+    def note(self, line: str) -> None:
+        """A line of progress inside a burst (a warm-up job that ended), above the ticker's."""
+        with self.lock:
+            self.current = line
+        if self.ticker is not None:
+            sys.stderr.write("\r\033[K")
+        log.info("  %s", line)
+
+    def _tick(self) -> None:
+        while True:
+            with self.lock:
+                if self.started is None:
+                    return
+                line = f"  compiling {self.current or '...'}: {time.perf_counter() - self.started:.0f} s"
+                line = line if len(line) < 100 else line[:97] + "..."
+            sys.stderr.write("\r\033[K" + line)
+            sys.stderr.flush()
+            time.sleep(TICK)
+
+
+def _host_cpu() -> str:
+    import llvmlite.binding as llvm
+
+    return llvm.get_host_cpu_name()
+
+
+_reporter = _Reporter()
+event.register("numba:compile", _reporter)
+
+
+def expect(dispatchers: Iterable[Any]) -> None:
+    """The kernels (Numba dispatchers) the coming run will call: what the estimate counts, and the end of the
+    burst of compiles (its last line) once each is loaded or compiled."""
+    _reporter.expected = list(dispatchers)
+
+
+def finished() -> None:
+    """Say that the run's compiles are over (if a burst is open: the kernels expected were not all called)."""
+    _reporter.finish()
+
+
+def warm_ahead(kind: Any, jobs: int) -> None:
+    """Compile the kernels of a kind of run (:class:`graindem.warmup.Kind`) in ``jobs`` other processes at once,
+    with the same messages as a compile in this one; nothing when they are marked compiled already."""
+    from . import warmup
+
+    todo = warmup.missing([kind])
+    if not todo or UNWRITABLE_CACHE is not None:
+        return
+    about = max(warmup.job_seconds(k, job) for k, job in todo)
+    with _reporter.lock:
+        _reporter.current = "in other processes"
+        _reporter.begin(about, f", in {min(jobs, len(todo))} processes")
+    warmup.warm([kind], jobs, report=_reporter.note)
+    _reporter.finish(f"{len(todo)} job{'s' if len(todo) > 1 else ''}")
