@@ -1,4 +1,4 @@
-"""The ``graindem`` command: run | reproduce | verify | validate | bench | plot | portable.
+"""The ``graindem`` command: run | reproduce | verify | validate | bench | plot | warmup | portable.
 
 Errors raised on purpose (:class:`graindem.errors.GraindemError`) are printed as one paragraph without a
 traceback (``--debug`` shows it) and set the exit code: 2 for refused input, 3 for a run stopped by a guard.
@@ -10,6 +10,7 @@ import argparse
 import logging
 import os
 import sys
+import time
 from collections.abc import Sequence
 
 from . import portable
@@ -64,6 +65,14 @@ def _parser() -> argparse.ArgumentParser:
                           "to measure what the default second-order timing costs")
     ben.add_argument("--portable", action="store_true", help=PORTABLE_HELP)
     ben.add_argument("--json", help="write the numbers to this JSON file")
+
+    war = sub.add_parser("warmup", help="compile the kernels of typical runs into the cache ahead of the first run",
+                         description="Compile the kernels that typical runs use (both contact laws with the energy "
+                                     "ledger, serial and parallel versions, one thread) into the cache, in parallel "
+                                     "processes. Run it once per machine type (the cache keeps one entry per CPU).")
+    war.add_argument("--jobs", type=int, default=None, help="processes at once (default: the CPUs available)")
+    war.add_argument("--threads", type=int, default=1, help="also the kernels for this many threads (default 1)")
+    war.add_argument("--portable", action="store_true", help="the kernels of the portable mode (--portable runs)")
 
     por = sub.add_parser("portable", help="run a command in the portable mode (or print its environment)",
                          description="Run COMMAND in the portable environment: Numba compiles for a generic x86-64 "
@@ -147,6 +156,21 @@ def _dispatch(args: argparse.Namespace) -> int:
         print(format_record(record))
         if args.json:
             atomic_write_json(args.json, record)
+        return 0
+    if args.command == "warmup":
+        from . import warmup
+
+        if args.portable:
+            _enter_portable_mode(args)
+        kinds = [*warmup.TYPICAL, *(warmup.Kind(k.extended, k.ledger, True, args.threads) for k in warmup.TYPICAL
+                                     if args.threads > 1 and k.parallel)]
+        jobs = args.jobs or warmup.default_jobs()
+        todo = warmup.missing(kinds)
+        print(f"graindem: {len(todo)} of {2 * len(kinds)} compile jobs to run, {jobs} at once; cache in "
+              f"{warmup.cache_dir()}", flush=True)
+        started = time.perf_counter()
+        warmup.warm(kinds, jobs, report=lambda line: print(f"graindem:   {line}", flush=True))
+        print(f"graindem: the kernels of typical runs are compiled ({time.perf_counter() - started:.0f} s)")
         return 0
     if args.command == "plot":
         from .plot import plot_run

@@ -32,16 +32,19 @@ from ._kernels import UNWRITABLE_CACHE
 log = logging.getLogger("graindem.compile")
 
 COMPILE_SECONDS = {
-    "pair_forces_serial": 9.0, "wall_forces_serial": 9.0, "find_pairs_serial": 5.0,
-    "pair_forces": 27.0, "wall_forces": 25.0, "find_pairs": 12.0,
-    "active_rows": 2.3, "total_forces": 2.3, "carry_rows": 1.2, "rolling_work": 2.0, "_kick_serial": 0.4,
-    "_drift_serial": 0.4,
+    "pair_forces_serial": 6.8, "wall_forces_serial": 6.4, "find_pairs_serial": 5.2, "pair_forces": 13.7,
+    "wall_forces": 13.0, "find_pairs": 10.8, "active_rows": 2.4, "total_forces": 1.9, "carry_rows": 1.8,
+    "wall_candidates": 1.8, "rolling_work": 2.0, "active_rows_serial": 0.9, "carry_rows_serial": 0.7,
+    "total_forces_serial": 0.4, "_kick_serial": 0.5, "_drift_serial": 0.3,
 }
 """Seconds to compile each kernel (by its Python name) with a cold cache; 1 s for any other
 (``benchmarks/compile_profile.py`` measures them)."""
 
 TICK = 0.5
 """Seconds between updates of the terminal's progress line."""
+
+QUIET = 2.0
+"""Seconds without a compile after which a burst of compiles is over."""
 
 
 def _is_ours(dispatcher: Any) -> bool:
@@ -63,7 +66,9 @@ class _Reporter(event.Listener):
         self.current = ""
         self.done = 0
         self.ticker: threading.Thread | None = None
-        self.lock = threading.Lock()
+        self.terminal = False  # whether the progress line is drawn (stderr is a terminal)
+        self.last_end = 0.0  # when the last compile ended
+        self.lock = threading.RLock()
 
     def estimate(self) -> float:
         """Seconds the expected kernels not yet loaded in this process take to compile."""
@@ -72,8 +77,9 @@ class _Reporter(event.Listener):
     def begin(self, about: float, how: str = "") -> None:
         """Open a burst of compiles: the line that says so (``about`` seconds, ``how`` appended), and the ticker
         on a terminal."""
-        self.started = time.perf_counter()
+        self.started = self.last_end = time.perf_counter()
         self.done = 0
+        self.terminal = sys.stderr.isatty()
         cpu = numba.config.CPU_NAME or _host_cpu()
         if UNWRITABLE_CACHE is None:
             log.info("compiling graindem's kernels for this CPU (%s), once: about %.0f s%s; cached in %s",
@@ -82,9 +88,8 @@ class _Reporter(event.Listener):
             log.warning("compiling graindem's kernels for this CPU (%s), about %.0f s, for this run only: the cache "
                         "%s cannot be written (set NUMBA_CACHE_DIR or XDG_CACHE_HOME to a writable folder to keep "
                         "them)", cpu, about, UNWRITABLE_CACHE)
-        if sys.stderr.isatty():
-            self.ticker = threading.Thread(target=self._tick, daemon=True)
-            self.ticker.start()
+        self.ticker = threading.Thread(target=self._tick, daemon=True)
+        self.ticker.start()
 
     def on_start(self, ev: event.Event) -> None:
         dispatcher = ev.data["dispatcher"]
@@ -103,6 +108,7 @@ class _Reporter(event.Listener):
         with self.lock:
             self.done += 1
             self.current = ""
+            self.last_end = time.perf_counter()
         if not any(not d.overloads for d in self.expected):
             self.finish()
 
@@ -115,8 +121,9 @@ class _Reporter(event.Listener):
             seconds = time.perf_counter() - self.started
             self.started = None
             ticker, self.ticker = self.ticker, None
-        if ticker is not None:
+        if ticker is not None and ticker is not threading.current_thread():
             ticker.join()
+        if self.terminal:
             sys.stderr.write("\r\033[K")
         what = what or f"{self.done} kernel{'' if self.done == 1 else 's'}"
         log.info("compiled %s in %.1f s", what, seconds)
@@ -125,19 +132,27 @@ class _Reporter(event.Listener):
         """A line of progress inside a burst (a warm-up job that ended), above the ticker's."""
         with self.lock:
             self.current = line
-        if self.ticker is not None:
+        if self.terminal:
             sys.stderr.write("\r\033[K")
         log.info("  %s", line)
 
     def _tick(self) -> None:
+        """Every TICK: the progress line on a terminal; the burst closed once no compile has run for QUIET s
+        (the kernels a run expected may not all be called: a wall loop without candidates)."""
         while True:
             with self.lock:
                 if self.started is None:
                     return
-                line = f"  compiling {self.current or '...'}: {time.perf_counter() - self.started:.0f} s"
+                now = time.perf_counter()
+                idle = self.depth == 0 and now - self.last_end > QUIET
+                line = f"  compiling {self.current or '...'}: {now - self.started:.0f} s"
                 line = line if len(line) < 100 else line[:97] + "..."
-            sys.stderr.write("\r\033[K" + line)
-            sys.stderr.flush()
+            if idle:
+                self.finish()
+                return
+            if self.terminal:
+                sys.stderr.write("\r\033[K" + line)
+                sys.stderr.flush()
             time.sleep(TICK)
 
 
@@ -173,6 +188,11 @@ def warm_ahead(kind: Any, jobs: int) -> None:
     about = max(warmup.job_seconds(k, job) for k, job in todo)
     with _reporter.lock:
         _reporter.current = "in other processes"
+        _reporter.depth += 1  # busy, as in a compile of this process's
         _reporter.begin(about, f", in {min(jobs, len(todo))} processes")
-    warmup.warm([kind], jobs, report=_reporter.note)
-    _reporter.finish(f"{len(todo)} job{'s' if len(todo) > 1 else ''}")
+    try:
+        warmup.warm([kind], jobs, report=_reporter.note)
+    finally:
+        with _reporter.lock:
+            _reporter.depth -= 1
+        _reporter.finish(f"{len(todo)} job{'s' if len(todo) > 1 else ''}")

@@ -51,6 +51,7 @@ from ._kernels.history import active_rows, carry_rows
 from ._kernels.integrate import drift, integration_kernels, kick, total_forces
 from ._kernels.law import NHIST, NHIST_ROLLING, NORMAL, ODD_COLUMNS, VIMPACT
 from ._kernels.rows import INDEX
+from ._kernels.surfaces import wall_candidates as wall_candidates_kernel
 from ._kernels.twins import use_parallel
 from .contact import ContactLaw, HertzMindlinContact
 from .contact.table import ALPHA, COHESION, E_STAR, GAMMA_T, HERTZ_MINDLIN, LAW, MU_ROLL, WORK_OF_ADHESION
@@ -547,7 +548,7 @@ class Simulation:
         used = [self._loops.pair_forces, active_rows.pick(par), carry_rows.pick(par), total_forces.pick(par),
                 *integration_kernels(self.threads)]
         if len(self.walls):
-            used.append(self._loops.wall_forces)
+            used += [self._loops.wall_forces, wall_candidates_kernel]
         if len(self.particles) > ALL_PAIRS_UP_TO:
             used.append(find_pairs.pick(par))
         if self._rolling and self.ledger:

@@ -23,7 +23,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import astuple, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numba
@@ -60,8 +60,15 @@ def _mark(kind: Kind, job: str) -> Path:
 
     cpu = numba.config.CPU_NAME or llvm.get_host_cpu_name()
     features = numba.config.CPU_FEATURES or llvm.get_host_cpu_features().flatten()
-    tag = hashlib.sha256(f"{cpu} {features} {astuple(kind)} {job}".encode()).hexdigest()[:16]
+    # the number of threads selects compiled versions only by being one or more
+    versions = (kind.extended, kind.ledger, kind.parallel, kind.threads > 1)
+    tag = hashlib.sha256(f"{cpu} {features} {versions} {job}".encode()).hexdigest()[:16]
     return Path(numba.config.CACHE_DIR) / "warm" / f"{job}-{tag}"
+
+
+def cache_dir() -> str:
+    """The directory of the kernel cache this process uses."""
+    return str(numba.config.CACHE_DIR)
 
 
 def missing(kinds: Iterable[Kind]) -> list[tuple[Kind, str]]:
@@ -113,6 +120,7 @@ def warm(kinds: Iterable[Kind], jobs: int, report: Callable[[str], None] | None 
         while todo and len(running) < max(1, jobs):
             kind, job = todo.pop(0)
             command = [sys.executable, "-m", "graindem.warmup", "--job", job, *_flags(kind)]
+            # (two threads compile what any number more would: the versions differ by one or several)
             running.append((subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                              text=True), kind, job, time.perf_counter()))
         for entry in list(running):
@@ -146,7 +154,7 @@ def job_seconds(kind: Kind, job: str) -> float:
 
 def _flags(kind: Kind) -> list[str]:
     return [f"--extended={int(kind.extended)}", f"--ledger={int(kind.ledger)}",
-            f"--parallel={int(kind.parallel)}", f"--threads={kind.threads}"]
+            f"--parallel={int(kind.parallel)}", f"--threads={min(kind.threads, 2)}"]
 
 
 def default_jobs() -> int:

@@ -98,8 +98,8 @@ def test_a_pair_buffer_without_a_row_per_chunk_is_refused():
     radius = np.full(3, 0.03)
     args = (x, radius, 0.01, np.zeros(3), np.full(3, 0.08), np.array([2, 1, 1]), np.zeros(3), np.zeros(2))
     with pytest.raises(ValueError, match="a row for each chunk"):
-        find_pairs(*args, np.empty((1, 2), INDEX), 2)
-    count, needed = find_pairs(*args, np.empty((2, 2), INDEX), 2)
+        find_pairs.serial(*args, np.empty((1, 2), INDEX), 2)
+    count, needed = find_pairs.serial(*args, np.empty((2, 2), INDEX), 2)
     assert needed > 2  # too small, but said so: the caller retries with this capacity
 
 
@@ -160,13 +160,15 @@ def test_histories_carried_in_chunks_as_in_one(chunks):
     new = every[np.sort(rng.choice(len(every), 300, replace=False))]
     history = rng.random((len(old), NHIST))
     state = np.where(rng.random(len(old)) < 0.5, ACTING, IDLE).astype(np.int8)
-    one_history, one_state = carry_rows(old, history, state, new, n, 1)
-    history_c, state_c = carry_rows(old, history, state, new, n, chunks)
-    assert np.array_equal(one_history, history_c) and np.array_equal(one_state, state_c)
+    one_history, one_state = carry_rows.serial(old, history, state, new, n, 1)
+    for carry in carry_rows:  # the serial twin and the parallel version give the same rows
+        history_c, state_c = carry(old, history, state, new, n, chunks)
+        assert np.array_equal(one_history, history_c) and np.array_equal(one_state, state_c)
     assert one_state.sum() > 0 and np.all(one_history[one_state == IDLE] == 0.0)
-    for a, b in zip(active_rows(old, history, state, 1), active_rows(old, history, state, chunks), strict=True):
-        assert np.array_equal(a, b)
-    assert np.array_equal(active_rows(old, history, state, chunks)[0], old[state != IDLE])
+    for active in active_rows:
+        for a, b in zip(active_rows.serial(old, history, state, 1), active(old, history, state, chunks), strict=True):
+            assert np.array_equal(a, b)
+    assert np.array_equal(active_rows.parallel(old, history, state, chunks)[0], old[state != IDLE])
 
 
 def test_an_uneven_split_over_threads_searches_once(monkeypatch):
@@ -182,7 +184,8 @@ def test_an_uneven_split_over_threads_searches_once(monkeypatch):
     radius = np.full(len(x), 0.02)
     searches = []
     inner = cell_list.find_pairs
-    monkeypatch.setattr(cell_list, "find_pairs", lambda *args: searches.append(1) or inner(*args))
+    counted = inner._replace(parallel=lambda *args: searches.append(1) or inner.parallel(*args))
+    monkeypatch.setattr(cell_list, "find_pairs", counted)
     v = VerletList(skin=0.01, threads=2)
     v.build(x, radius, Walls.create())  # the first search, without a list to size from, may run twice
     first = len(searches)

@@ -14,7 +14,8 @@ def test_ledger_closes_through_a_collapse_with_rolling_resistance():
     settled = column.settled_column(0.01, 0.006, seed=2, mu_roll=0.2)
     walls = Walls.create([[0, 0, 0], [0, 0, 0]], [[0, 1, 0], [1, 0, 0]])
     sim = Simulation(settled, walls, column.contact(0.2), gravity=column.GRAVITY, dimension=2, skin=2e-4)
-    assert sim._loops is contact_loops(extended=True, ledger=True)  # a linear law with rolling resistance
+    # a linear law with rolling resistance
+    assert sim._loops == contact_loops(extended=True, ledger=True, parallel=False)
     start = sim.energy_ledger()
     totals = []
     for _ in range(10):

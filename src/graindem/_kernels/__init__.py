@@ -26,6 +26,15 @@ from ..portable import requested
 PORTABLE = requested()
 """Whether the kernels are compiled for the portable mode: no fast-math flags in the contact loops."""
 
+# Fast-math flags for the contact loops and the vector helpers they call, only those that keep IEEE semantics
+# for every finite value: fused multiply-adds ("contract"), x / y as x * (1 / y) ("arcp") and no signed zeros
+# ("nsz"). They change the last bits of a force, not the order of any sum, so runs stay bit-for-bit repeatable;
+# NaN and infinity keep their meaning (the guards test for them). Measured on the dense 8000-particle bed: 1.57
+# against 1.72 ms per pair loop on one thread; over the whole 6000-step settle run 2.5 % (medians of three
+# alternating runs). The portable mode (graindem.portable) compiles without them: no fused multiply-adds,
+# whatever the CPU.
+CONTACT_MATH = set() if PORTABLE else {"contract", "arcp", "nsz"}
+
 
 def _cache_dir() -> str:
     sources = sorted(Path(__file__).parent.glob("*.py"))

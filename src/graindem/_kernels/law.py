@@ -60,7 +60,7 @@ from ..contact.table import (
     WORK_OF_ADHESION,
     ZETA_N,
 )
-from . import PORTABLE
+from . import CONTACT_MATH
 from .adhesion import (
     cohesion_energy,
     cohesion_force,
@@ -93,13 +93,6 @@ NHIST_ROLLING = 17
 ODD_COLUMNS = (XI, XI + 1, XI + 2, NORMAL, NORMAL + 1, NORMAL + 2,
                ROLL_SPRING, ROLL_SPRING + 1, ROLL_SPRING + 2, ROLL_APPLIED, ROLL_APPLIED + 1, ROLL_APPLIED + 2)
 
-# Fast-math flags for the contact loops, only those that keep IEEE semantics for every finite value:
-# fused multiply-adds ("contract"), x / y as x * (1 / y) ("arcp") and no signed zeros ("nsz"). They change the
-# last bits of a force, not the order of any sum, so runs stay bit-for-bit repeatable; NaN and infinity keep
-# their meaning (the guards test for them). Measured on the dense 8000-particle bed: 1.57 against 1.72 ms per
-# pair loop on one thread; over the whole 6000-step settle run 2.5 % (medians of three alternating runs).
-# The portable mode (graindem.portable) compiles without them: no fused multiply-adds, whatever the CPU.
-CONTACT_MATH = set() if PORTABLE else {"contract", "arcp", "nsz"}
 
 
 @njit(cache=True, error_model="numpy", inline="always")

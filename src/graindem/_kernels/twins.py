@@ -1,17 +1,17 @@
 """Two compiled versions of every kernel that splits its work into chunks with ``prange``.
 
 Numba compiles a parallel kernel through its parfor pipeline: the loop over chunks is outlined into a function
-whose arrays are marked no-alias, which LLVM turns into faster code even on one thread (the contact loops of the
-dense 8,000-particle settle bed, one thread: 6.3 against 4.7 million particle-steps/s over a whole settle
-run, medians of three alternating runs), but
-the pipeline's passes over a large loop body take about three times as long to compile (the linear pair loop:
-27 against 10 s here; ``benchmarks/compile_profile.py``). The serial twin is the same source compiled as a plain
-function, in which ``prange`` is ``range``, with the same fast-math flags: the same arithmetic in the same
-order, so both versions give the same bits (the settle bed's SHA-1 after 1,500 steps is the same with either).
+whose arrays are marked no-alias, which LLVM turns into faster code even on one thread (the contact loops on the
+8,000-particle settle case, one thread, no ledger: 6.7 against 4.6 million particle-steps/s over 6,000 steps,
+medians of three alternating runs), but the pipeline's passes over a large loop body take about twice as long
+to compile (the linear pair loop: 13.7 against 6.8 s here; ``benchmarks/compile_profile.py``). The serial twin is the
+same source compiled as a plain function, in which ``prange`` is ``range``, with the same fast-math flags: the
+same arithmetic in the same order, so both versions give the same bits (the settle case's SHA-1 after 1,500
+steps is the same with either; ``tests/unit/test_first_run.py`` checks a bed on five walls).
 
 A simulation picks one version for all its kernels (:func:`use_parallel`): the parallel ones on several
-threads or for a system large enough that their speed repays their compile time, else the serial ones, whose
-shorter compile a first run on a small system waits for.
+threads or for a system large enough that their speed counts for more than their compile time, else the serial
+ones, whose shorter compile a first run on a small system waits for.
 """
 
 from __future__ import annotations
@@ -24,11 +24,11 @@ from numba import njit
 
 PARALLEL_FROM = 4000
 """The number of particles from which a one-thread run uses the parallel versions. Compiling them costs about
-30 s more, once per machine and kernel source (they are cached); they save about 0.05 us a particle-step (the
-settle bed: 0.158 against 0.214 us). Below this size a run loses little by the serial versions (the
-2,016-particle box example, 24 million particle-steps: about 1.3 s) and its first start waits half a minute
-less; from it, the steady speed counts for more. :class:`graindem.Simulation` takes ``parallel_kernels`` to
-choose otherwise (``graindem bench`` always measures the parallel ones)."""
+20 s more (44 against 20 s for the linear law's), once per machine and kernel source (they are cached); they
+save about 0.07 us a particle-step (the settle case: 0.149 against 0.215 us). Below this size a run loses little
+by the serial versions (the 2,016-particle box example, 24 million particle-steps: about 1.6 s) and its first
+start waits 20 s less; from it, the steady speed counts for more. :class:`graindem.Simulation` takes
+``parallel_kernels`` to choose otherwise (``graindem bench`` always measures the parallel ones)."""
 
 
 class Twins(NamedTuple):

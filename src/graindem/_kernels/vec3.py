@@ -1,53 +1,64 @@
-"""3-vectors as tuples of floats: Numba keeps them in registers, so no array is allocated per contact."""
+"""3-vectors as tuples of floats: Numba keeps them in registers, so no array is allocated per contact.
+
+They are compiled as functions of their own with the contact loops' fast-math flags, which LLVM inlines into
+each caller with those flags: the same instructions as when Numba inlines them into its own intermediate
+code (``inline="always"``; the settle case's SHA-1 after 1,500 steps is the same, and so is its speed, 5.92
+against 5.97 million particle-steps/s, medians of three alternating runs), but the contact loops compile in a
+third less time (the linear pair loop's serial twin: 6.8 against 9.1 s), for Numba's inlining works on every
+call site again. The cell list and the wall geometry get the same flags: a fused multiply-add there moves a
+squared distance by an ulp, which can only decide whether a pair a skin apart is listed, not any force.
+"""
 
 from numba import njit
 
+from . import CONTACT_MATH
 
-@njit(cache=True, error_model="numpy", inline="always")
+
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def load(a, i):
     """Row i of an (n, 3) array as a tuple."""
     return (a[i, 0], a[i, 1], a[i, 2])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def add(a, b):
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def sub(a, b):
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def scale(a, s):
     return (a[0] * s, a[1] * s, a[2] * s)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def axpy(s, a, b):
     """s a + b."""
     return (s * a[0] + b[0], s * a[1] + b[1], s * a[2] + b[2])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def periods_up(d, period):
     """How many periods along y the nearest image of a separation d [m] (tuple) lies away: round(d_y / L_y),
     0 when y is not periodic (``period`` (3,), 0 = not periodic)."""
     return round(d[1] / period[1]) if period[1] > 0.0 else 0.0
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def sheared_image(d, period, shear):
     """The separation d [m] (tuple) wrapped to its nearest periodic image: along each axis with a period
     L > 0 (``period`` (3,); 0 = not periodic), d - L round(d / L). With Lees-Edwards shear the images one

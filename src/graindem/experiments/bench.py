@@ -59,7 +59,9 @@ def run_graindem(n: int, steps: int, threads: int, trace_memory: bool = False, e
     compared. Without ``energy_ledger`` graindem books no energy, as the peer's deck books none (the same
     trajectory but for the last bits: :class:`graindem.simulation.Simulation`); without
     ``correct_contact_timing`` it runs the peer's first-order scheme (a different trajectory)."""
-    options = {"threads": threads, "energy_ledger": energy_ledger, "correct_contact_timing": correct_contact_timing}
+    # the parallel kernels at every size: the bench measures the steady speed (graindem._kernels.twins)
+    options = {"threads": threads, "energy_ledger": energy_ledger, "correct_contact_timing": correct_contact_timing,
+               "parallel_kernels": True}
     # load the kernels first (from the cache, or compiled) on the smallest case, so that the traced peak is
     # that of the arrays, not of unpickling machine code
     settle.generate(min(settle.LAYOUTS)).simulation(**options).run(2)

@@ -23,7 +23,8 @@ def brute_force_pairs(x: NDArray[np.float64], radius: NDArray[np.float64], skin:
             sep[:, :, 0] -= up * shear_offset
         safe = np.where(length > 0.0, length, 1.0)
         sep = np.where(length > 0.0, sep - length * np.round(sep / safe), sep)
-    d = np.linalg.norm(sep, axis=2)
+    with np.errstate(over="ignore", invalid="ignore"):  # a run gone non-finite is the guards' to stop, not this
+        d = np.linalg.norm(sep, axis=2)
     cut = radius[:, None] + radius[None, :] + skin
     i, j = np.nonzero(np.triu(d < cut, k=1))
     return np.stack([i, j], axis=1).astype(INDEX)
