@@ -1,13 +1,11 @@
 """Two compiled versions of every kernel that splits its work into chunks with ``prange``.
 
 Numba compiles a parallel kernel through its parfor pipeline: the loop over chunks is outlined into a function
-whose arrays are marked no-alias, which LLVM turns into faster code even on one thread (the contact loops on the
-8,000-particle settle case, one thread, no ledger: 6.7 against 4.6 million particle-steps/s over 6,000 steps,
-medians of three alternating runs), but the pipeline's passes over a large loop body take about twice as long
-to compile (the linear pair loop: 13.7 against 6.8 s here; ``benchmarks/compile_profile.py``). The serial twin is the
-same source compiled as a plain function, in which ``prange`` is ``range``, with the same fast-math flags: the
-same arithmetic in the same order, so both versions give the same bits (the settle case's SHA-1 after 1,500
-steps is the same with either; ``tests/unit/test_first_run.py`` checks a bed on five walls).
+whose arrays are marked no-alias, which LLVM turns into faster code even on one thread, but the pipeline's passes
+over a large loop body take about twice as long to compile. The serial twin is the same source compiled as a
+plain function, in which ``prange`` is ``range``, with the same fast-math flags: the same arithmetic in the same
+order, so both versions give the same bits (``tests/unit/test_first_run.py``). The measurements are in
+``docs/first-run.md``; ``benchmarks/compile_profile.py`` times each kernel's compile.
 
 A simulation picks one version for all its kernels (:func:`use_parallel`): the parallel ones on several
 threads or for a system large enough that their speed counts for more than their compile time, else the serial
@@ -23,12 +21,11 @@ from typing import Any, NamedTuple
 from numba import njit
 
 PARALLEL_FROM = 4000
-"""The number of particles from which a one-thread run uses the parallel versions. Compiling them costs about
-20 s more (44 against 20 s for the linear law's), once per machine and kernel source (they are cached); they
-save about 0.07 us a particle-step (the settle case: 0.149 against 0.215 us). Below this size a run loses little
-by the serial versions (the 2,016-particle box example, 24 million particle-steps: about 1.6 s) and its first
-start waits 20 s less; from it, the steady speed counts for more. :class:`graindem.Simulation` takes
-``parallel_kernels`` to choose otherwise (``graindem bench`` always measures the parallel ones)."""
+"""The number of particles from which a one-thread run uses the parallel versions. Their extra compile time is
+paid once per machine and kernel source (they are cached), their speed at every step: below this size a run
+loses a second or two by the serial versions and its first start waits some 20 s less; from it, the steady speed
+counts for more (``docs/first-run.md``). :class:`graindem.Simulation` takes ``parallel_kernels`` to choose
+otherwise (``graindem bench`` always measures the parallel ones)."""
 
 
 class Twins(NamedTuple):

@@ -1,12 +1,11 @@
 """3-vectors as tuples of floats: Numba keeps them in registers, so no array is allocated per contact.
 
 They are compiled as functions of their own with the contact loops' fast-math flags, which LLVM inlines into
-each caller with those flags: the same instructions as when Numba inlines them into its own intermediate
-code (``inline="always"``; the settle case's SHA-1 after 1,500 steps is the same, and so is its speed, 5.92
-against 5.97 million particle-steps/s, medians of three alternating runs), but the contact loops compile in a
-third less time (the linear pair loop's serial twin: 6.8 against 9.1 s), for Numba's inlining works on every
-call site again. The cell list and the wall geometry get the same flags: a fused multiply-add there moves a
-squared distance by an ulp, which can only decide whether a pair a skin apart is listed, not any force.
+each caller with those flags: the same instructions, bits and speed as when Numba inlines them into its own
+intermediate code (``inline="always"``), but the parallel pair loop compiles in half the time, for Numba's
+inlining walks every call site again (``docs/first-run.md``). The cell list and the wall geometry get the same
+flags: a fused multiply-add there moves a squared distance by an ulp, which can only decide whether a pair a
+skin apart is listed, not any force.
 """
 
 from numba import njit
