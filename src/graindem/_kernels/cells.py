@@ -93,7 +93,7 @@ def _scan_column(i, row, z0, z_count, z_wraps, nz, x, radius, skin, period, shea
         # without a branch: whether a neighbour is a partner is as good as random from one to the next, so
         # the next slot is written either way and kept only for a partner. The last slot of a share is left
         # for those writes: a share holds share - 1 pairs (beyond, the search is repeated with a larger
-        # buffer). Measured on the 32,000-particle bed: 9.5 against 10.8 ms a search.
+        # buffer). 12 % faster a search on the 32,000-particle bed (docs/performance.md).
         for s in range(np.uint64(s_first), np.uint64(s_last)):
             j = np.uint64(order[s])
             d = sub((x[i, 0], x[i, 1], x[i, 2]), (x[j, 0], x[j, 1], x[j, 2]))

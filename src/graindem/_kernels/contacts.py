@@ -222,12 +222,11 @@ def contact_loops(extended: bool, ledger: bool, parallel: bool) -> ContactLoops:
     of its loops entirely, not branched over: a branch never taken still costs the code around it registers.
 
     extended : some pair of the parameter table has the Hertz-Mindlin law, cohesion or rolling resistance.
-        Without them, the dense 8,000-particle bed's pair loop takes 1.061 against 1.118 ms (two alternating
-        runs of three), bit-identical.
+        Without them the pair loop is 5 % faster, bit-identical (``docs/performance.md``).
     ledger : the loops book the energy (dissipation by kind, elastic energy, the work of walls and driven
         particles) into ``energy``; without, they leave it at zero and the ledger's arithmetic, which only the
-        energy sums read, is left out (the same bed: 0.957 against 1.061 ms a pair loop with both flags off, two
-        alternating runs of three). The forces are then the same but for the last bit of some: a product that
+        energy sums read, is left out (the pair loop 10 % faster: ``docs/performance.md``). The forces are then
+        the same but for the last bit of some: a product that
         the ledger also read is fused into a multiply-add once it has one use.
     parallel : the versions compiled as parallel regions, else their serial twins (:mod:`graindem._kernels.twins`).
 
@@ -562,7 +561,7 @@ def balanced_bounds(state, bounds):
     while c < n_chunks and start < n_pairs:
         end = min(start + BOUNDS_BLOCK, n_pairs)
         block = 0
-        for p in range(np.uint64(start), np.uint64(end)):  # unsigned: no wrap-around test (4.6 against 10.7 us)
+        for p in range(np.uint64(start), np.uint64(end)):  # unsigned: no wrap-around test (twice as fast)
             block += _work(state, p)
         if (work + block) * n_chunks < c * total:
             work += block

@@ -6,13 +6,11 @@ Fixed particles have zero inverse mass and inertia: kicks leave them alone and d
 their given velocity.
 
 The loops over a range of particles count with unsigned integers: a signed index that Numba cannot prove
-non-negative gets a test for negative (wrap-around) indices at every access. Measured on 8,000 particles,
-hot caches, two ranges on two threads: a drift 14.4 against 18.6 us, a kick 19.0 against 24.2 us.
+non-negative gets a test for negative (wrap-around) indices at every access.
 
 On several threads, kicks and drifts run in one contiguous range of particles per thread (the ranges in
-which the force sum, also by particle, splits its work): on the 8000-particle settle bed on two threads the
-two kicks and the drift took 0.083 against 0.11 ms a step. On one thread they run without a parallel region,
-which here made each kick 15 us slower.
+which the force sum, also by particle, splits its work). On one thread they run without a parallel region,
+which is faster there. The measurements behind these choices are in ``docs/performance.md``.
 """
 
 import math
@@ -26,8 +24,7 @@ from .twins import twins
 @njit(cache=True, error_model="numpy", inline="always")
 def _kick_range(v, w, f_total, t_total, inv_mass, inv_inertia, tau, planar, bound, start, stop):
     """The kick of particles start ... stop - 1; with ``bound``, returns their largest |v| + tau |F|/m after it
-    [m/s] (else 0: the loop without the two square roots a particle, which LLVM unswitches, takes 21 against 31 us
-    for 8,000 particles on one thread, hot; 16 against 21 on two)."""
+    [m/s] (else 0: LLVM unswitches the loop into one without the two square roots a particle, a third faster)."""
     nv = 2 if planar else 3
     fastest = 0.0
     for i in range(np.uint64(start), np.uint64(stop)):
@@ -128,11 +125,10 @@ def drift(x, v, dt, x_ref, n_chunks=1):
 def total_forces(f_pool, t_pool, first, mass, inv_mass, gravity):
     """Sum the per-chunk contact force and torque buffers (the C chunks of pools (C + 1, n, 3) that start
     at slot ``first``: :func:`graindem._kernels.contacts.chunk_buffer`) into chunk 0, in chunk order (the
-    same result on every run), and add the weight m g of every free particle [N]. One pass per chunk: a
-    pass over contiguous rows ran twice as fast as one loop over the chunks per particle (8000 particles,
-    two threads: 19 against 36 us); the weight is added in the pass of the last chunk, as (sum + chunk) + m g,
-    the order of a pass of its own after the sums (two threads, 8,000 particles: 0.023 against 0.031 ms a
-    step)."""
+    same result on every run), and add the weight m g of every free particle [N]. One pass per chunk (a
+    pass over contiguous rows runs twice as fast as one loop over the chunks per particle); the weight is
+    added in the pass of the last chunk, as (sum + chunk) + m g, the order of a pass of its own after the sums
+    (``docs/performance.md``)."""
     n = f_pool.shape[1]
     slots = f_pool.shape[0]
     f_total = f_pool[first]

@@ -132,7 +132,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     prm : the pair's row of the parameter table (:mod:`graindem.contact.table`)
     hist, row : the history array (P, NHIST) and the contact's row in it (an index, not a view: Numba counts
         the references to a view with two calls per contact, each an atomic add with the live registers
-        spilled around it; the dense 8,000-particle bed's pair loop took 0.89 against 0.95 ms without them)
+        spilled around it: ``docs/performance.md``)
     was_active : the contact acted in the last step (its state is not IDLE)
     correct_timing : treat first touch and separation inside a step (module docstring)
     dt : time step [s]
@@ -159,7 +159,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     if correct_timing and gap < 0.5 * abs(hdot_pred) * dt:
         # an event within half a step: its time in cells from t_n, clipped to the cell (inf or NaN when hdot = 0,
         # then unused). Most contacts are farther from an event, and for them the test spares a division on
-        # the longest chain of the law (the dense 8,000-particle bed: a pair loop 1.094 against 1.146 ms); the
+        # the longest chain of the law (5 % of the dense bed's pair loop: docs/performance.md); the
         # event's sign is decided by selects, not branches: approaching and separating contacts follow each
         # other as at random, and branching on which one it is mispredicted often enough to cost 8 % of the
         # pair loop (dense bed)
@@ -294,11 +294,10 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
 
 
 # Not inlined, nor jkr_end_overlap, cohesion_terms and the rolling resistance of the contact loops: the code
-# of every law in the loop slows the linear law down (the dense 8000-particle bed: a pair loop without the
-# Hertz-Mindlin, JKR, cohesion and rolling code at all took 1.21 against 1.28 ms; with that code out of line
-# 1.24 against 1.27, medians of six alternating runs), and a call costs these laws little against their square
-# roots and powers. Even out of line, their branches cost the linear law a few per cent, so a table without
-# them gets loops compiled without them (``extended``: :func:`graindem._kernels.contacts.contact_loops`).
+# of every law in the loop slows the linear law down, out of line less (docs/performance.md), and a call costs
+# these laws little against their square roots and powers. Even out of line, their branches cost the linear law
+# a few per cent, so a table without them gets loops compiled without them (``extended``:
+# :func:`graindem._kernels.contacts.contact_loops`).
 @njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def hertz_mindlin_normal(h, h_mid, h_a, h_b, event, r_i, r_j, inv_m_eff, prm, jkr, was_active, holds):
     """The Hertz-Mindlin contact (with JKR adhesion when the pair has a work of adhesion) over the active

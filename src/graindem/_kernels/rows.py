@@ -2,9 +2,8 @@
 
 32 bits: half the bytes of int64 in every list that the neighbour search writes and the contact loops
 stream through each step (the pairs alone are 8 B a candidate, about 34 B a particle in the settled
-128,000-particle bed), for particle counts up to 2^31 - 1. Measured on the settled beds of the settle
-benchmark: a pair loop 24.6 against 25.4 ms at 128,000 particles (the rows cast before the loop), 1.192-1.195
-against 1.203-1.207 ms at 8,000 (``benchmarks/profile_step.py``). Keys that combine i and j
+128,000-particle bed), for particle counts up to 2^31 - 1; the pair loop is 3 % faster at 128,000 particles
+(``docs/performance.md``). Keys that combine i and j
 (:func:`graindem._kernels.history.contact_key`) are computed in 64 bits.
 """
 
