@@ -76,7 +76,7 @@ class _Reporter(event.Listener):
 
     def begin(self, about: float, how: str = "") -> None:
         """Open a burst of compiles: the line that says so (``about`` seconds, ``how`` appended), and the ticker
-        on a terminal."""
+        (:meth:`_tick`)."""
         self.started = self.last_end = time.perf_counter()
         self.done = 0
         self.terminal = sys.stderr.isatty()
@@ -170,11 +170,6 @@ def expect(dispatchers: Iterable[Any]) -> None:
     """The kernels (Numba dispatchers) the coming run will call: what the estimate counts, and the end of the
     burst of compiles (its last line) once each is loaded or compiled."""
     _reporter.expected = list(dispatchers)
-
-
-def finished() -> None:
-    """Say that the run's compiles are over (if a burst is open: the kernels expected were not all called)."""
-    _reporter.finish()
 
 
 def warm_ahead(kind: Any, jobs: int) -> None:

@@ -29,6 +29,7 @@ from ._kernels.adhesion import jkr_separation_overlap
 from ._kernels.cells import find_pairs
 from ._kernels.contacts import (
     ACTING,
+    CROSSED_ROW,
     DISSIPATED_ADHESION,
     DISSIPATED_ROLLING,
     FN_DAMPING,
@@ -41,6 +42,8 @@ from ._kernels.contacts import (
     OVERLAP,
     STORED,
     WALL_WORK,
+    WORST,
+    WORST_ROW,
     balanced_bounds,
     contact_loops,
     rolling_work,
@@ -254,6 +257,15 @@ def _history_columns(history: NDArray[np.float64], width: int) -> NDArray[np.flo
                          f"(or {earlier} of earlier versions): restart with the graindem that wrote it",
                          key="--restart")
     return history[:, columns]
+
+
+def _no_contacts(guard: NDArray[np.float64], energy: NDArray[np.float64]) -> None:
+    """Write into a contact loop's guard and energy rows what the loop writes for a list of no contacts (the
+    loop is not called then): no overlap, no contact holding it, none crossed, no energy."""
+    guard[:, WORST] = 0.0
+    guard[:, WORST_ROW] = -1.0
+    guard[:, CROSSED_ROW] = -1.0
+    energy[:] = 0.0
 
 
 _NO_REPORT = np.empty((0, NREPORT))
@@ -722,8 +734,7 @@ class Simulation:
             for chunk in range(self.threads):  # the buffers that the pair loop clears and the wall loop adds to
                 f_pool[(first + chunk) % f_pool.shape[0]] = 0.0
                 t_pool[(first + chunk) % t_pool.shape[0]] = 0.0
-            self._guard[:] = (0.0, -1.0, -1.0)
-            self._energy[:] = 0.0
+            _no_contacts(self._guard, self._energy)
         c = self.wall_contacts
         if len(c.index):
             loops.wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, self.inv_mass,
@@ -733,8 +744,7 @@ class Simulation:
                               t_pool, first, self._wall_guard, self._wall_energy,
                               c.reporting() if record else _NO_REPORT, record)
         else:
-            self._wall_guard[:] = (0.0, -1.0, -1.0)
-            self._wall_energy[:] = 0.0
+            _no_contacts(self._wall_guard, self._wall_energy)
         total_forces.pick(self.parallel_kernels)(f_pool, t_pool, first, p.mass, self.inv_mass, self.gravity)
         self._last_guard = (worst_contact(self._guard), worst_contact(self._wall_guard))
         if not self.ledger:

@@ -21,10 +21,12 @@ import hashlib
 import os
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import IO
 
 import numba
 
@@ -114,25 +116,30 @@ def warm(kinds: Iterable[Kind], jobs: int, report: Callable[[str], None] | None 
     if not todo or UNWRITABLE_CACHE is not None:
         return 0
     env = {**os.environ, "GRAINDEM_NO_WARMUP": "1"}  # a job's own simulation compiles in its own process
-    running: list[tuple[subprocess.Popen, Kind, str, float]] = []
+    # each job's output goes to a file of its own: a pipe read only at the end would block a job that
+    # writes more than the pipe holds
+    running: list[tuple[subprocess.Popen, IO[str], Kind, str, float]] = []
     done = 0
     while todo or running:
         while todo and len(running) < max(1, jobs):
             kind, job = todo.pop(0)
             command = [sys.executable, "-m", "graindem.warmup", "--job", job, *_flags(kind)]
             # (two threads compile what any number more would: the versions differ by one or several)
-            running.append((subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                             text=True), kind, job, time.perf_counter()))
+            output = tempfile.TemporaryFile("w+")
+            process = subprocess.Popen(command, env=env, stdout=output, stderr=subprocess.STDOUT, text=True)
+            running.append((process, output, kind, job, time.perf_counter()))
         for entry in list(running):
-            process, kind, job, started = entry
+            process, output, kind, job, started = entry
             if process.poll() is None:
                 continue
             running.remove(entry)
-            output = process.stdout.read() if process.stdout else ""
+            output.seek(0)
+            text = output.read()
+            output.close()
             if process.returncode != 0:
                 for other, *_ in running:
                     other.kill()
-                raise RuntimeError(f"compiling the {job} kernels ({kind.label()}) failed:\n{output}")
+                raise RuntimeError(f"compiling the {job} kernels ({kind.label()}) failed:\n{text}")
             done += 1
             if report is not None:
                 report(f"compiled the {job} kernels ({kind.label()}) in {time.perf_counter() - started:.0f} s")
