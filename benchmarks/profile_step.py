@@ -25,7 +25,8 @@ import numpy as np
 
 import graindem.neighbor.verlet as verlet
 import graindem.simulation as simulation
-from graindem._kernels.contacts import IDLE, ContactLoops, balanced_bounds
+from graindem._kernels.contacts import ContactLoops, balanced_bounds
+from graindem._kernels.layout import IDLE
 from graindem.experiments import settle
 
 STEP_KERNELS = ("total_forces", "kick", "drift", "balanced_bounds", "worst_contact")

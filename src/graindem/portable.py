@@ -32,10 +32,8 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 
+from ._kernels import PORTABLE_FLAG
 from .errors import InputError
-
-PORTABLE_FLAG = "GRAINDEM_PORTABLE"
-"""Environment variable that turns off the contact loops' fast-math flags (``"1"``)."""
 
 GENERIC_CPU = "generic"
 """LLVM's name for the baseline CPU of the target (x86-64: SSE2, no AVX, no FMA)."""
@@ -73,11 +71,6 @@ def portable_environment(base: Mapping[str, str] | None = None) -> dict[str, str
     return env
 
 
-def requested() -> bool:
-    """Whether this process was started with ``GRAINDEM_PORTABLE=1``."""
-    return os.environ.get(PORTABLE_FLAG) == "1"
-
-
 def missing() -> list[str]:
     """The settings of the portable environment that this process lacks (empty: the process is portable).
 
@@ -107,4 +100,4 @@ def require(key: str) -> None:
                          "with 'graindem portable -- python ...'", key=key)
 
 
-__all__ = ["generic_environment", "missing", "portable_environment", "require", "requested"]
+__all__ = ["PORTABLE_FLAG", "generic_environment", "missing", "portable_environment", "require"]

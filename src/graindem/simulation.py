@@ -28,22 +28,6 @@ from . import analytic, compiling, warmup
 from ._kernels.adhesion import jkr_separation_overlap
 from ._kernels.cells import find_pairs
 from ._kernels.contacts import (
-    ACTING,
-    CROSSED_ROW,
-    DISSIPATED_ADHESION,
-    DISSIPATED_ROLLING,
-    FN_DAMPING,
-    FN_ELASTIC,
-    FORCE,
-    IDLE,
-    NENERGY,
-    NGUARD,
-    NREPORT,
-    OVERLAP,
-    STORED,
-    WALL_WORK,
-    WORST,
-    WORST_ROW,
     balanced_bounds,
     contact_loops,
     rolling_work,
@@ -52,12 +36,41 @@ from ._kernels.contacts import (
 )
 from ._kernels.history import active_rows, carry_rows
 from ._kernels.integrate import drift, integration_kernels, kick, total_forces
-from ._kernels.law import NHIST, NHIST_ROLLING, NORMAL, ODD_COLUMNS, VIMPACT
-from ._kernels.rows import INDEX
+from ._kernels.layout import (
+    ACTING,
+    ALPHA,
+    COHESION,
+    CROSSED_ROW,
+    DISSIPATED_ADHESION,
+    DISSIPATED_ROLLING,
+    E_STAR,
+    FN_DAMPING,
+    FN_ELASTIC,
+    FORCE,
+    GAMMA_T,
+    IDLE,
+    INDEX,
+    MU_ROLL,
+    NENERGY,
+    NGUARD,
+    NHIST,
+    NHIST_ROLLING,
+    NORMAL,
+    NORMAL_HERTZ,
+    NORMAL_MODEL,
+    NREPORT,
+    ODD_COLUMNS,
+    OVERLAP,
+    STORED,
+    VIMPACT,
+    WALL_WORK,
+    WORK_OF_ADHESION,
+    WORST,
+    WORST_ROW,
+)
 from ._kernels.surfaces import wall_candidates as wall_candidates_kernel
 from ._kernels.twins import use_parallel
 from .contact import ContactLaw, HertzMindlinContact
-from .contact.table import ALPHA, COHESION, E_STAR, GAMMA_T, HERTZ_MINDLIN, LAW, MU_ROLL, WORK_OF_ADHESION
 from .errors import InputError, NonFiniteStateError, UnphysicalContactError, UnstableError
 from .neighbor import VerletList
 from .neighbor.order import morton_order
@@ -220,7 +233,7 @@ def auto_time_step(types: list[ContactType]) -> float:
 def _adhesion_range(table: NDArray[np.float64], largest_radius: float) -> float:
     """The largest tension overlap -delta_c at which a JKR contact of the table still holds [m] (at R* of
     the largest sphere against a plane, the largest R* there is), 0 without JKR adhesion."""
-    jkr = (table[:, :, LAW] == HERTZ_MINDLIN) & (table[:, :, WORK_OF_ADHESION] > 0.0)
+    jkr = (table[:, :, NORMAL_MODEL] == NORMAL_HERTZ) & (table[:, :, WORK_OF_ADHESION] > 0.0)
     return max((-jkr_separation_overlap(largest_radius, e_star, w)
                 for e_star, w in zip(table[:, :, E_STAR][jkr], table[:, :, WORK_OF_ADHESION][jkr], strict=True)),
                default=0.0)
@@ -248,7 +261,7 @@ _EARLIER_HISTORY = {NHIST: (17, [*range(7), 8, 9, 16]), NHIST_ROLLING: (24, [*ra
 
 
 def _history_columns(history: NDArray[np.float64], width: int) -> NDArray[np.float64]:
-    """A copy of a checkpoint's history in the columns of :mod:`graindem._kernels.law`, rows of ``width``."""
+    """A copy of a checkpoint's history in the columns of :mod:`graindem._kernels.layout`, rows of ``width``."""
     if history.shape[1] == width:
         return history.copy()
     earlier, columns = _EARLIER_HISTORY[width]
@@ -286,7 +299,7 @@ class _ContactArrays:
         self.report = np.empty((0, NREPORT))
 
     def reporting(self) -> NDArray[np.float64]:
-        """The report, a row for each contact (:data:`graindem._kernels.contacts.NREPORT` columns), for the
+        """The report, a row for each contact (:data:`graindem._kernels.layout.NREPORT` columns), for the
         contact loops to write in this step: allocated when the list has changed since the last one."""
         if len(self.report) != len(self.index):
             self.report = np.empty((len(self.index), NREPORT))
@@ -310,7 +323,7 @@ class _ContactArrays:
         """The same contacts after the particles were renumbered (particle k is now ``new_index[k]``),
         sorted again by their key (:func:`graindem.neighbor.verlet.pair_keys`, ``n`` above every particle and
         wall index). A pair whose i would exceed its j swaps the two, and the history's vectors on i or of i
-        relative to j change sign (:data:`graindem._kernels.law.ODD_COLUMNS`)."""
+        relative to j change sign (:data:`graindem._kernels.layout.ODD_COLUMNS`)."""
         i = new_index[self.index[:, 0]]
         j = self.index[:, 1]
         j = np.where(j >= 0, new_index[np.maximum(j, 0)], j)
@@ -465,7 +478,7 @@ class Simulation:
         self._elastic_energy = 0.0
         self._bounds = np.zeros(self.threads + 1, np.int64)
         # only tangential dashpots read the predicted spin: linear ones from gamma_t, Hertz-Mindlin's from alpha
-        hertz = self.table[:, :, LAW] == HERTZ_MINDLIN
+        hertz = self.table[:, :, NORMAL_MODEL] == NORMAL_HERTZ
         self._spin = bool(np.any(self.table[:, :, GAMMA_T] > 0.0) or np.any(hertz & (self.table[:, :, ALPHA] > 0.0)))
         self._rolling = bool(np.any(self.table[:, :, MU_ROLL] > 0.0))
         # the contact loops compiled without the Hertz-Mindlin law, cohesion and rolling resistance when no pair

@@ -6,10 +6,8 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from graindem._kernels.cells import find_pairs
-from graindem._kernels.contacts import ACTING, IDLE
 from graindem._kernels.history import active_rows, carry_rows
-from graindem._kernels.law import NHIST, XI
-from graindem._kernels.rows import INDEX
+from graindem._kernels.layout import ACTING, IDLE, INDEX, NHIST, XI
 from graindem.neighbor import VerletList, brute_force_pairs, cell_list_pairs, remap_history
 
 

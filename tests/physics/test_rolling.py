@@ -4,7 +4,7 @@ while they hold contacts at rest (the stopping distance on a plane is graindem v
 import numpy as np
 
 from graindem._kernels.contacts import contact_loops
-from graindem._kernels.law import NHIST, NHIST_ROLLING, ROLL_SPRING
+from graindem._kernels.layout import NHIST, NHIST_ROLLING, ROLL_SPRING
 from graindem.experiments import column
 from graindem.simulation import Simulation
 from graindem.walls import Walls

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from graindem import parse_scenario
-from graindem._kernels.law import DEFICIT, FN_APPLIED, NHIST
+from graindem._kernels.layout import DEFICIT, FN_APPLIED, NHIST
 from graindem.cli import main
 from graindem.io import read_checkpoint
 from graindem.io.checkpoint import MEMBERS

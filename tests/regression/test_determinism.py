@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from graindem import InputError
-from graindem._kernels.contacts import ACTING_COST, IDLE, balanced_bounds, contact_loops
+from graindem._kernels.contacts import ACTING_COST, balanced_bounds, contact_loops
+from graindem._kernels.layout import IDLE
 from graindem.experiments import settle
 
 

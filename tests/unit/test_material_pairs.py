@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from graindem.contact.table import ALPHA, MU
+from graindem._kernels.layout import ALPHA, MU
 from graindem.errors import InputError
 from graindem.scenario import parse_scenario
 

@@ -21,9 +21,11 @@ from pathlib import Path
 
 import numba
 
-from ..portable import requested
+PORTABLE_FLAG = "GRAINDEM_PORTABLE"
+"""Environment variable that turns off the contact loops' fast-math flags (``"1"``); read once, here. The
+kernels import nothing from the packages above them, so :mod:`graindem.portable` takes the name from here."""
 
-PORTABLE = requested()
+PORTABLE = os.environ.get(PORTABLE_FLAG) == "1"
 """Whether the kernels are compiled for the portable mode: no fast-math flags in the contact loops."""
 
 # Fast-math flags for the contact loops and the vector helpers they call, only those that keep IEEE semantics

@@ -22,48 +22,45 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
-from ..contact.table import E_STAR, HERTZ_MINDLIN, KN, LAW, MU_ROLL, ROLL_DAMPING, ROLL_EPSD, ROLL_MODEL
+from . import CONTACT_MATH
 from .law import (
-    CONTACT_MATH,
-    ROLL_APPLIED,
     contact_force,
     effective_radius,
     epsd_torque,
     open_contact,
     rolling_torque,
 )
+from .layout import (
+    ACTING,
+    CROSSED,
+    CROSSED_ROW,
+    DISSIPATED_ADHESION,
+    DISSIPATED_FRICTION,
+    DISSIPATED_NORMAL,
+    DISSIPATED_ROLLING,
+    DISSIPATED_TANGENTIAL,
+    E_STAR,
+    FN_DAMPING,
+    FN_ELASTIC,
+    FORCE,
+    IDLE,
+    KN,
+    MU_ROLL,
+    NORMAL_HERTZ,
+    NORMAL_MODEL,
+    OVERLAP,
+    ROLL_APPLIED,
+    ROLLING_DAMPING,
+    ROLLING_EPSD,
+    ROLLING_MODEL,
+    STORED,
+    WALL_WORK,
+    WORST,
+    WORST_ROW,
+)
 from .surfaces import wall_gap
 from .twins import Twins, twins
 from .vec3 import add, axpy, cross, dot, load, periods_up, scale, sheared_image, sub
-
-# columns of the energy sums [J] the contact loops return for the ledger
-DISSIPATED_NORMAL = 0  # normal dashpot, this step
-DISSIPATED_TANGENTIAL = 1  # tangential dashpot, this step
-DISSIPATED_FRICTION = 2  # friction slip, this step
-DISSIPATED_ROLLING = 3  # rolling resistance, this step
-DISSIPATED_ADHESION = 4  # work of separation of the JKR contacts broken in this step
-WALL_WORK = 5  # work done on the particles by moving walls, driven particles and a sheared boundary, this step
-STORED = 6  # elastic energy in the contacts at this step (with adhesion's, negative, potential)
-NENERGY = 7
-
-# columns of the contact report: what each acting contact did in a step, for outputs alone. The loops write it
-# only when asked (``record``): in the steps after which an output reads it, not in every step.
-OVERLAP = 0  # h at t_n [m]
-FN_ELASTIC = 1  # point value k_n h [N] (0 while the bodies are apart at t_n)
-FN_DAMPING = 2  # point value c_n hdot [N] (0 while the bodies are apart at t_n)
-FORCE = 3  # 3 columns: the force applied on i in the step [N] (cell average)
-NREPORT = 6
-
-# columns of a contact loop's guard array, one row per chunk
-WORST = 0  # the largest h / min(R_i, R_j) [-]
-WORST_ROW = 1  # the contact holding it (-1: none)
-CROSSED_ROW = 2  # the first contact marked CROSSED (-1: none)
-NGUARD = 3
-
-# per-contact state, one byte per candidate contact
-IDLE = 0  # no force this step (its history is clear)
-ACTING = 1  # the contact acts in this step
-CROSSED = 2  # it acts, and the centres (or a centre and a plane) have crossed: the normal is meaningless
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -114,10 +111,10 @@ def _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n, fn, h, prm,
                      + 1.0 / (1.0 / inv_inertia[j] + radius[j] ** 2 / inv_mass[j]))
     stored = 0.0
     released = 0.0
-    if prm[ROLL_MODEL] == ROLL_EPSD:
-        k_n = prm[KN] if prm[LAW] != HERTZ_MINDLIN else 2.0 * prm[E_STAR] * math.sqrt(r_roll * max(h, 0.0))
+    if prm[ROLLING_MODEL] == ROLLING_EPSD:
+        k_n = prm[KN] if prm[NORMAL_MODEL] != NORMAL_HERTZ else 2.0 * prm[E_STAR] * math.sqrt(r_roll * max(h, 0.0))
         torque, stored, released = epsd_torque(hist, row, w_half, w_pred, n, fn, prm[MU_ROLL], r_roll, k_n, i_r,
-                                               prm[ROLL_DAMPING], dt)
+                                               prm[ROLLING_DAMPING], dt)
     else:
         torque = rolling_torque(w_pred, n, fn, prm[MU_ROLL], r_roll, i_eff, dt)
     hist[row, ROLL_APPLIED] = torque[0]
@@ -251,7 +248,7 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
     ):
         """Contact forces of the candidate pairs, added to the per-chunk buffers.
 
-        pairs (P, 2) (:data:`graindem._kernels.rows.INDEX`), i < j; x, v, w (n, 3); f_prev, t_prev (n, 3) the total
+        pairs (P, 2) (:data:`graindem._kernels.layout.INDEX`), i < j; x, v, w (n, 3); f_prev, t_prev (n, 3) the total
         force and torque of the previous step (read only with correct_timing); radius, inv_mass, inv_inertia (n,);
         material (n,); table (n_mat, n_mat, NPARAM); hist (P, NHIST) and state (P,) in/out; reach [m]: pairs farther
         apart cannot touch within half a step (an upper bound of |hdot| dt/2); adhesion_range [m]: the largest tension
@@ -399,7 +396,7 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
         :func:`pair_forces` has written (chunk c takes the c-th of C equal parts of the list, and the buffers of
         :func:`pair_forces`' chunk c).
 
-        wall_pairs (Q, 2) (:data:`graindem._kernels.rows.INDEX`) holds (particle i, -1 - wall k); the walls'
+        wall_pairs (Q, 2) (:data:`graindem._kernels.layout.INDEX`) holds (particle i, -1 - wall k); the walls'
         geometry is that of :func:`graindem._kernels.surfaces.wall_gap`. The wall is a body of infinite radius and
         mass: m_eff = m_i, lever arm on the particle only, and the wall's surface velocity at the contact point,
         ``wall_velocity + wall_omega x (x_c - wall_centre)``, enters the relative one. A particle whose centre

@@ -9,8 +9,7 @@ over took 1.2 ms a rebuild against 2.6 ms with NumPy's boolean indexing, key arr
 import numpy as np
 from numba import njit, prange
 
-from .contacts import ACTING, IDLE
-from .rows import INDEX
+from .layout import ACTING, IDLE, INDEX
 from .twins import twins
 
 

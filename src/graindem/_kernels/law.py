@@ -1,6 +1,6 @@
 """The contact laws as one scalar kernel, shared by particle pairs and walls.
 
-Two laws, chosen per material pair by the table's LAW column (one branch that always goes the same way):
+Two laws, chosen per material pair by the table's NORMAL_MODEL column (one branch that always goes the same way):
 
 * linear: spring k_n h, dashpot c_n = gamma_n m_eff + 2 zeta sqrt(k_n m_eff), tangential spring k_t and
   dashpot gamma_t m_eff;
@@ -44,22 +44,6 @@ import math
 
 from numba import njit
 
-from ..contact.table import (
-    ALPHA,
-    COHESION,
-    E_STAR,
-    G_STAR,
-    GAMMA_N,
-    GAMMA_T,
-    HERTZ_MINDLIN,
-    KN,
-    KT,
-    LAW,
-    MU,
-    NO_TENSION,
-    WORK_OF_ADHESION,
-    ZETA_N,
-)
 from . import CONTACT_MATH
 from .adhesion import (
     cohesion_energy,
@@ -70,29 +54,31 @@ from .adhesion import (
     jkr_separation_overlap,
     jkr_separation_work,
 )
+from .layout import (
+    ALPHA,
+    COHESION,
+    DEFICIT,
+    E_ROLLING,
+    E_STAR,
+    E_TANGENTIAL,
+    FN_APPLIED,
+    G_STAR,
+    GAMMA_N,
+    GAMMA_T,
+    KN,
+    KT,
+    MU,
+    NO_TENSION,
+    NORMAL,
+    NORMAL_HERTZ,
+    NORMAL_MODEL,
+    ROLL_SPRING,
+    VIMPACT,
+    WORK_OF_ADHESION,
+    XI,
+    ZETA_N,
+)
 from .vec3 import add, axpy, dot, scale
-
-# contact-history columns: what a contact carries from one step to the next (and across neighbour rebuilds),
-# read by the law, the guards and the energy ledger. Whether it acted in the last step is its state (one byte,
-# :data:`graindem._kernels.contacts.IDLE`), and what outputs alone read (the overlap, the point forces, the
-# force applied) is in a report written only in the steps that outputs read
-# (:data:`graindem._kernels.contacts.NREPORT`): a shorter row is less memory to stream through every step.
-XI = 0  # 3 columns: accumulated tangential displacement [m]
-NORMAL = 3  # 3 columns: unit normal from j to i in the last step; rotates XI and detects crossing centres
-DEFICIT = 6  # time between t_n and first touch when that lies ahead [s]: owed to the next increment
-VIMPACT = 7  # approach speed at first touch [m/s], for diagnoses
-FN_APPLIED = 8  # normal force applied in the last step [N] (cell average); tells this contact from others
-E_TANGENTIAL = 9  # elastic energy in the tangential spring, 1/2 k_t xi^2 at the last step [J]
-NHIST = 10
-# with rolling resistance the rows are longer (a run without it does not carry these columns)
-ROLL_SPRING = 10  # 3 columns: the EPSD rolling spring's torque on i [N m]
-ROLL_APPLIED = 13  # 3 columns: the rolling-resistance torque applied on i in the last step [N m]
-E_ROLLING = 16  # elastic energy in the EPSD rolling spring at the last step [J]
-NHIST_ROLLING = 17
-# columns that change sign when i and j swap (vectors on i, or of i relative to j); the others are symmetric
-ODD_COLUMNS = (XI, XI + 1, XI + 2, NORMAL, NORMAL + 1, NORMAL + 2,
-               ROLL_SPRING, ROLL_SPRING + 1, ROLL_SPRING + 2, ROLL_APPLIED, ROLL_APPLIED + 1, ROLL_APPLIED + 2)
-
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -129,7 +115,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     accel_n : (a_i - a_j) . n from the previous step's total forces [m/s^2]; unused without correct_timing
     inv_m_eff : inverse reduced mass 1/m_i + 1/m_j [1/kg], > 0
     r_i, r_j : radii [m]; r_j = 0 for a plane
-    prm : the pair's row of the parameter table (:mod:`graindem.contact.table`)
+    prm : the pair's row of the parameter table (:mod:`graindem._kernels.layout`)
     hist, row : the history array (P, NHIST) and the contact's row in it (an index, not a view: Numba counts
         the references to a view with two calls per contact, each an atomic add with the live registers
         spilled around it: ``docs/performance.md``)
@@ -149,7 +135,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     next step needs (FN_APPLIED, NORMAL, the spring).
     """
     zero = (0.0, 0.0, 0.0)
-    jkr = extended and prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0
+    jkr = extended and prm[NORMAL_MODEL] == NORMAL_HERTZ and prm[WORK_OF_ADHESION] > 0.0
     # a formed JKR contact ends at delta_c < 0, every other contact at h = 0: ``gap`` is the way to that end
     threshold = jkr_end_overlap(r_i, r_j, prm) if jkr and was_active else 0.0
     gap = h - threshold
@@ -178,7 +164,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     h_mid = h + hdot_pred * dt * 0.5 * (a + b)
     m_eff = 1.0 / inv_m_eff
     holds = gap > 0.0  # the contact holds at t_n (else it acts only in the part of the cell before or after)
-    if extended and prm[LAW] == HERTZ_MINDLIN:
+    if extended and prm[NORMAL_MODEL] == NORMAL_HERTZ:
         spring_mid, spring, stored, gamma, kt, c_t, cap_shift = hertz_mindlin_normal(
             h, h_mid, h + hdot_pred * dt * a, h + hdot_pred * dt * b, a > -0.5 or b < 0.5, r_i, r_j, inv_m_eff,
             prm, jkr, was_active, holds)
@@ -444,7 +430,7 @@ def open_contact(hist, row, prm, r_i, r_j, extended):
     adhesion)."""
     released = hist[row, E_TANGENTIAL] + (hist[row, E_ROLLING] if hist.shape[1] > E_ROLLING else 0.0)
     broken = 0.0
-    if extended and prm[LAW] == HERTZ_MINDLIN and prm[WORK_OF_ADHESION] > 0.0:
+    if extended and prm[NORMAL_MODEL] == NORMAL_HERTZ and prm[WORK_OF_ADHESION] > 0.0:
         broken = jkr_separation_work(effective_radius(r_i, r_j), prm[E_STAR], prm[WORK_OF_ADHESION])
     clear_history(hist, row)
     return released, broken

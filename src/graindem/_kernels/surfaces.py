@@ -6,7 +6,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .rows import INDEX
+from .layout import INDEX
 from .vec3 import axpy, cross, dot, load, scale, sub
 
 # wall shapes (graindem.walls)
@@ -59,7 +59,7 @@ def wall_gap(x, i, r_i, point, normal, shape, size, edge, k):
 
 @njit(cache=True, error_model="numpy")
 def wall_candidates(x, radius, point, normal, shape, size, edge, skin):
-    """(Q, 2) rows (i, -1 - k) (:data:`graindem._kernels.rows.INDEX`) for every particle i closer than skin to
+    """(Q, 2) rows (i, -1 - k) (:data:`graindem._kernels.layout.INDEX`) for every particle i closer than skin to
     touching wall k, sorted by (i, k).
 
     A plane, the common wall, takes a loop of its own with its gap written out (the plane case of

@@ -32,9 +32,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import analytic
+from .._kernels import layout as col
 from ..errors import InputError
 from ..materials import Material, effective_shear_modulus, effective_youngs_modulus
-from . import table as col
 from .linear import ROLLING_MODELS, _check_cohesion, _check_rolling
 from .pairs import law_for_pair
 
@@ -102,7 +102,9 @@ class HertzMindlinContact:
         """The table row of a contact between materials a and b (with that pair's overrides)."""
         law = law_for_pair(self, a, b)
         r = np.zeros(col.NPARAM)
-        r[col.LAW] = col.HERTZ_MINDLIN
+        r[col.NORMAL_MODEL] = col.NORMAL_HERTZ
+        r[col.DAMPING_MODEL] = col.DAMPING_TSUJI
+        r[col.TANGENTIAL_MODEL] = col.TANGENTIAL_MINDLIN
         r[col.E_STAR] = effective_youngs_modulus(self.materials[a], self.materials[b])
         r[col.G_STAR] = effective_shear_modulus(self.materials[a], self.materials[b])
         r[col.ALPHA] = law.alpha
@@ -110,8 +112,8 @@ class HertzMindlinContact:
         r[col.MU_ROLL] = law.mu_roll
         r[col.COHESION] = law.cohesion
         r[col.WORK_OF_ADHESION] = law.work_of_adhesion
-        r[col.ROLL_MODEL] = ROLLING_MODELS[self.rolling_model]
-        r[col.ROLL_DAMPING] = self.rolling_damping
+        r[col.ROLLING_MODEL] = ROLLING_MODELS[self.rolling_model]
+        r[col.ROLLING_DAMPING] = self.rolling_damping
         r[col.NO_TENSION] = 1.0 if self.no_tension else 0.0
         return r
 

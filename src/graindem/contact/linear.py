@@ -31,10 +31,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import analytic
+from .._kernels import layout as col
 from ..errors import InputError
-from . import table as col
-from .pairs import law_for_pair
-from .table import pair_table
+from .pairs import law_for_pair, pair_table
 
 __all__ = ["LinearContact"]
 
@@ -163,7 +162,7 @@ class LinearContact:
                            for b in range(a, n_materials)}, n_materials)
 
     def row(self) -> NDArray[np.float64]:
-        """This law as one row of the pair table (:mod:`graindem.contact.table`)."""
+        """This law as one row of the pair table (:mod:`graindem._kernels.layout`)."""
         r = np.zeros(col.NPARAM)
         r[col.KN] = self.k_n
         r[col.KT] = self.k_t
@@ -174,8 +173,8 @@ class LinearContact:
         r[col.NO_TENSION] = 1.0 if self.no_tension else 0.0
         r[col.MU_ROLL] = self.mu_roll
         r[col.COHESION] = self.cohesion
-        r[col.ROLL_MODEL] = ROLLING_MODELS[self.rolling_model]
-        r[col.ROLL_DAMPING] = self.rolling_damping
+        r[col.ROLLING_MODEL] = ROLLING_MODELS[self.rolling_model]
+        r[col.ROLLING_DAMPING] = self.rolling_damping
         return r
 
     def parameters(self) -> dict[str, float | bool | None]:
@@ -202,7 +201,7 @@ def _positive_finite(value: float, key: str) -> None:
         raise InputError(f"must be a finite number > 0, got {value!r}", key=key)
 
 
-ROLLING_MODELS = {"constant": col.ROLL_CONSTANT, "epsd": col.ROLL_EPSD}
+ROLLING_MODELS = {"constant": col.ROLLING_CONSTANT, "epsd": col.ROLLING_EPSD}
 """Rolling resistance models by name: Ai et al. (2011) model A and model C."""
 
 

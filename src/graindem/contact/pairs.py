@@ -11,7 +11,12 @@ from __future__ import annotations
 
 import dataclasses
 
-__all__ = ["OVERRIDABLE", "law_for_pair"]
+import numpy as np
+from numpy.typing import NDArray
+
+from .._kernels.layout import NPARAM
+
+__all__ = ["OVERRIDABLE", "law_for_pair", "pair_table"]
 
 OVERRIDABLE = ("mu", "restitution", "mu_roll", "cohesion", "work_of_adhesion")
 """What a [[material_pair]] may set."""
@@ -26,3 +31,16 @@ def law_for_pair(law, a: int, b: int):
                 values["gamma_n"] = None  # the pair's damping comes from its restitution instead
             return dataclasses.replace(law, pair_overrides=(), **values)
     return law
+
+
+def pair_table(rows: dict[tuple[int, int], NDArray[np.float64]], n_materials: int) -> NDArray[np.float64]:
+    """Assemble the symmetric (n_materials, n_materials, NPARAM) table (:mod:`graindem._kernels.layout`) from
+    rows given per material pair."""
+    table = np.full((n_materials, n_materials, NPARAM), np.nan)
+    for (a, b), row in rows.items():
+        table[a, b] = row
+        table[b, a] = row
+    if np.isnan(table).any():
+        missing = np.argwhere(np.isnan(table[:, :, 0]))[0]
+        raise ValueError(f"no contact parameters for material pair {tuple(int(m) for m in missing)}")
+    return table

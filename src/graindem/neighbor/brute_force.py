@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .._kernels.rows import INDEX
+from .._kernels.layout import INDEX
 
 
 def brute_force_pairs(x: NDArray[np.float64], radius: NDArray[np.float64], skin: float,

@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._kernels.cells import bounding_box, find_pairs
-from .._kernels.rows import INDEX
+from .._kernels.layout import INDEX
 
 MAX_CELLS_PER_PARTICLE = 8
 """A sparse system in a large box would need very many empty cells; the cells are widened until there are

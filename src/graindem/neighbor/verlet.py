@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._kernels.history import carry_rows, contact_keys
-from .._kernels.rows import INDEX
+from .._kernels.layout import INDEX
 from .._kernels.surfaces import wall_candidates as _wall_candidates
 from ..walls import Walls
 from .brute_force import brute_force_pairs
