@@ -15,8 +15,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from ..seeds import CONFIDENCE, Spread
 from .checks import Bound, Check, Record
-from .seeds import CONFIDENCE, Spread
 
 
 def _spread(summary: dict) -> Spread:
@@ -31,7 +31,7 @@ def _rise(rec: Record, what: str, low: Spread, high: Spread, least: float) -> No
 
 
 def t17_mu_of_i(out: Path, quick: bool, workers: int | None = None) -> Record:
-    from . import shear
+    from .. import shear
 
     rec = Record("T17", "Simple shear (Lees-Edwards) of frictional spheres: the stress ratio against mu(I)")
     rows = shear.study(workers=workers)
@@ -59,7 +59,7 @@ def t17_mu_of_i(out: Path, quick: bool, workers: int | None = None) -> Record:
 
 
 def t20_heap(out: Path, quick: bool, workers: int | None = None) -> Record:
-    from . import heap
+    from .. import heap
 
     rec = Record("T20", "A 2D heap poured onto a finite base: the angle of repose grows with the rolling resistance")
     rows = heap.study(workers=workers)
@@ -89,7 +89,7 @@ def t20_heap(out: Path, quick: bool, workers: int | None = None) -> Record:
 
 
 def t21_drum(out: Path, quick: bool, workers: int | None = None) -> Record:
-    from . import drum
+    from .. import drum
 
     rec = Record("T21", "A half-filled rotating drum in the rolling regime: the dynamic angle of repose against "
                         "the Froude number (and against LAMMPS on the same drum)")
@@ -135,7 +135,7 @@ def t21_drum(out: Path, quick: bool, workers: int | None = None) -> Record:
 
 
 def t22_hopper(out: Path, quick: bool, workers: int | None = None) -> Record:
-    from . import hopper
+    from .. import hopper
 
     rec = Record("T22", "A flat-bottomed hopper discharging through a circular orifice: the rate against Beverloo")
     result = hopper.study(workers=workers)
@@ -155,7 +155,7 @@ def t22_hopper(out: Path, quick: bool, workers: int | None = None) -> Record:
 
 
 def t23_column(out: Path, quick: bool, workers: int | None = None) -> Record:
-    from . import column
+    from .. import column
 
     rec = Record("T23", "The collapse of a 2D column of discs: the runout against the experiments of Lube et al.")
     rows = column.study(workers=workers)
