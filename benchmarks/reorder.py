@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from graindem.contact import LinearContact
+from graindem.contact import contact_model
 from graindem.experiments import settle
 from graindem.io.atomic import atomic_write_json
 from graindem.particles import Particles
@@ -30,7 +30,8 @@ def run(n: int, steps: int, shuffled: bool, reorder_every: int) -> dict:
     order = np.random.default_rng(7).permutation(n) if shuffled else np.arange(n)
     particles = Particles.create(case.position[order], 0.5 * settle.DIAMETER, velocity=case.velocity[order],
                                  density=settle.DENSITY)
-    contact = LinearContact(k_n=settle.K_N, gamma_n=settle.gamma_n(), k_t=2.0 / 7.0 * settle.K_N, mu=settle.MU)
+    contact = contact_model("linear", k_n=settle.K_N, gamma_n=settle.gamma_n(), k_t=2.0 / 7.0 * settle.K_N,
+                            mu=settle.MU)
     sim = Simulation(particles, case.walls(), contact, dt=settle.DT, gravity=(0.0, 0.0, -settle.GRAVITY),
                      skin=settle.SKIN, reorder_every=reorder_every)
     start = time.perf_counter()

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from graindem import LinearContact
+from graindem import contact_model
 from graindem.experiments.collision import Collision
 
 GLASS = 2500.0  # [kg/m^3]
@@ -17,7 +17,7 @@ def sphere_mass(radius: float, density: float = GLASS) -> float:
 
 def collision(kind: str, restitution: float, **law) -> Collision:
     """The head-on cases of the core issue: d = 5 mm glass, k_n = 3e5 N/m."""
-    contact = LinearContact(k_n=K_N, restitution=restitution, **law)
+    contact = contact_model("linear", k_n=K_N, restitution=restitution, **law)
     r = 0.0025
     if kind == "equal":
         return Collision(contact, (r, r), (sphere_mass(r), sphere_mass(r)), (1.0, -1.0))

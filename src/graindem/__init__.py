@@ -5,7 +5,7 @@ the engine (:class:`Simulation`), observers, scenarios and the closed forms (:mo
 """
 
 from . import analytic
-from .contact import HertzMindlinContact, LinearContact
+from .contact import contact_model
 from .errors import GraindemError, InputError, NonFiniteStateError, UnphysicalContactError
 from .materials import Material
 from .observers import ContactCsv, EnergyCsv, Observer, ParticleCsv, Recorder
@@ -17,7 +17,7 @@ from .walls import Walls
 __version__ = "0.1.0"
 
 __all__ = [
-    "ContactCsv", "EnergyCsv", "GraindemError", "HertzMindlinContact", "InputError", "LinearContact", "Material",
+    "ContactCsv", "EnergyCsv", "GraindemError", "InputError", "ContactModel", "contact_model", "Material",
     "NonFiniteStateError", "Observer", "ParticleCsv", "Particles", "Recorder", "Scenario", "Simulation",
     "UnphysicalContactError", "Walls", "analytic", "load_scenario", "parse_scenario",
 ]

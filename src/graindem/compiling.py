@@ -168,7 +168,11 @@ event.register("numba:compile", _reporter)
 
 def expect(dispatchers: Iterable[Any]) -> None:
     """The kernels (Numba dispatchers) the coming run will call: what the estimate counts, and the end of the
-    burst of compiles (its last line) once each is loaded or compiled."""
+    burst of compiles (its last line) once each is loaded or compiled. A burst still open from an earlier run (one
+    whose expected kernels were not all called) is closed first, so that each run's compiles have lines of their
+    own."""
+    if _reporter.depth == 0:
+        _reporter.finish()
     _reporter.expected = list(dispatchers)
 
 

@@ -15,7 +15,7 @@ __all__ = ["Material", "effective_youngs_modulus", "effective_shear_modulus"]
 class Material:
     """A material: what belongs to it alone. Each property is needed only where it is used: ``density`` by
     the particles that take their mass from it, ``youngs_modulus`` and ``poisson_ratio`` by the
-    Hertz-Mindlin law (:class:`graindem.contact.HertzMindlinContact`), which checks that its materials have
+    Hertz-Mindlin law (:class:`graindem.contact.normal.HertzSpring`), which checks that its materials have
     them; the linear law takes none of them. A property that is given is checked here.
 
     Parameters

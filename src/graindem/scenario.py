@@ -7,7 +7,6 @@ any work starts. Scenario files are data only: nothing in them is evaluated.
 
 from __future__ import annotations
 
-import difflib
 import math
 import tomllib
 from dataclasses import dataclass
@@ -16,31 +15,19 @@ from typing import Any
 
 import numpy as np
 
-from .contact import ContactLaw, HertzMindlinContact, LinearContact
-from .contact.pairs import OVERRIDABLE
+from .contact import OVERRIDABLE, PRESETS, ContactModel
+from .contact.presets import preset_keys, validated_values
 from .errors import InputError
 from .generate import diameter_distribution, fill_particles
 from .inlet import Inlet
 from .io import atomic_write_text, read_lammps_data, read_particles_csv
+from .keys import Key, check_value, suggest, validate_table
 from .materials import Material
 from .particles import Particles
 from .simulation import INTEGRATORS, Simulation, contact_kinds
 from .walls import SHAPES, Walls
 
 __all__ = ["Scenario", "load_scenario", "parse_scenario", "SCHEMA"]
-
-
-@dataclass(frozen=True)
-class Key:
-    """One scenario key: ``kind`` is float, int, bool, str, vec3 or float_or_auto."""
-
-    kind: str
-    doc: str
-    default: Any = None
-    required: bool = False
-    choices: tuple[str, ...] = ()
-    minimum: float | None = None  # inclusive lower bound
-    exclusive_minimum: float | None = None
 
 
 SCHEMA: dict[str, dict[str, Key]] = {
@@ -86,30 +73,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                     "and then at least this many steps apart, for memory locality in flows that "
                                     "mix (outputs stay in the order of particle ids); 0 = never", 0, minimum=0),
     },
-    "contact": {
-        "model": Key("str", "contact law", "linear", choices=("linear", "hertz_mindlin")),
-        "k_n": Key("float", "linear: normal stiffness [N/m] (or give contact_time)", exclusive_minimum=0.0),
-        "restitution": Key("float", "normal coefficient of restitution e in (0, 1]", exclusive_minimum=0.0),
-        "gamma_n": Key("float", "normal damping per unit reduced mass [1/s] (instead of restitution)",
-                       minimum=0.0),
-        "contact_time": Key("float", "contact duration [s] of the lightest contact, with restitution "
-                                     "(instead of k_n)", exclusive_minimum=0.0),
-        "k_t": Key("float", "tangential stiffness [N/m]", 0.0, minimum=0.0),
-        "gamma_t": Key("float", "tangential damping per unit reduced mass [1/s]", 0.0, minimum=0.0),
-        "mu": Key("float", "Coulomb friction coefficient", 0.0, minimum=0.0),
-        "mu_roll": Key("float", "rolling resistance coefficient mu_r: a torque mu_r R_r |F_n| against the relative "
-                                "rolling (Ai et al. 2011, model A)", 0.0, minimum=0.0),
-        "no_tension": Key("bool", "clip the total normal force at zero", False),
-        "cohesion": Key("float", "linear cohesion energy density c [Pa]: an attraction c pi a^2 over the circle "
-                                 "of radius a in which the surfaces intersect (both models)", 0.0, minimum=0.0),
-        "rolling_model": Key("str", "rolling resistance: a constant torque (Ai et al. 2011 model A) or an "
-                                    "elastic-plastic spring and dashpot (model C, EPSD)", "constant",
-                             choices=("constant", "epsd")),
-        "rolling_damping": Key("float", "epsd: the rolling dashpot's fraction eta_r of its critical damping", 0.3,
-                               minimum=0.0),
-        "work_of_adhesion": Key("float", "hertz_mindlin: JKR adhesion with work of adhesion w [J/m^2] (2 gamma for "
-                                         "a surface energy gamma); pull-off force 3/2 pi w R*", 0.0, minimum=0.0),
-    },
+    "contact": preset_keys(),
     "particle": {
         "position": Key("vec3", "centre [m]", required=True),
         "velocity": Key("vec3", "velocity [m/s]", (0.0, 0.0, 0.0)),
@@ -229,85 +193,6 @@ TABLES = ("simulation", "contact", "checkpoint", "output")
 ARRAYS = ("particle", "fill", "inlet", "wall", "material", "material_pair")
 
 
-def _suggest(name: str, known) -> str:
-    close = difflib.get_close_matches(name, list(known), n=1)
-    return f" Did you mean '{close[0]}'?" if close else f" Known keys: {', '.join(sorted(known))}."
-
-
-def _number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
-
-def _check_value(key: Key, value: Any, path: str) -> Any:
-    kind = key.kind
-    if kind == "float_or_auto" and value == "auto":
-        return value
-    if kind in ("float", "float_or_auto"):
-        if not _number(value):
-            raise InputError(f"expected a number, got {value!r}", key=path)
-        value = float(value)
-        if not math.isfinite(value):
-            raise InputError(f"must be a finite number, got {value!r}", key=path)
-    elif kind == "int":
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise InputError(f"expected an integer, got {value!r}", key=path)
-    elif kind == "bool":
-        if not isinstance(value, bool):
-            raise InputError(f"expected true or false, got {value!r}", key=path)
-    elif kind == "str":
-        if not isinstance(value, str):
-            raise InputError(f"expected a string, got {value!r}", key=path)
-    elif kind == "range":
-        if not (isinstance(value, list) and len(value) == 2 and all(_number(v) for v in value)
-                and all(math.isfinite(v) for v in value) and value[0] < value[1]):
-            raise InputError(f"expected [lo, hi] with lo < hi [m], got {value!r}", key=path)
-        value = (float(value[0]), float(value[1]))
-    elif kind == "names2":
-        if not (isinstance(value, list) and len(value) == 2 and all(isinstance(v, str) for v in value)):
-            raise InputError(f'expected two material names like ["glass", "steel"], got {value!r}', key=path)
-        value = tuple(value)
-    elif kind == "table4":
-        if not (isinstance(value, list) and value and all(
-                isinstance(row, list) and len(row) == 4 and all(_number(v) and math.isfinite(v) for v in row)
-                for row in value)):
-            raise InputError(f"expected rows [t, dx, dy, dz] of finite numbers, got {value!r}", key=path)
-        times = [row[0] for row in value]
-        if times[0] < 0.0 or any(b <= a for a, b in zip(times, times[1:], strict=False)):
-            raise InputError(f"the times must start at >= 0 and increase from row to row, got {times}", key=path)
-        value = tuple(tuple(float(v) for v in row) for row in value)
-    elif kind == "vec3":
-        if not (isinstance(value, list) and len(value) == 3 and all(_number(v) for v in value)):
-            raise InputError(f"expected a list of three numbers like [0.0, 0.0, 0.0], got {value!r}", key=path)
-        value = tuple(float(v) for v in value)
-        if not all(math.isfinite(v) for v in value):
-            raise InputError(f"must hold finite numbers, got {value!r}", key=path)
-    if key.choices and str(value) not in key.choices:
-        raise InputError(f"must be one of {', '.join(key.choices)}; got {value!r}", key=path)
-    if key.minimum is not None and value < key.minimum:
-        raise InputError(f"must be >= {key.minimum:g}, got {value!r}", key=path)
-    if key.exclusive_minimum is not None and value <= key.exclusive_minimum:
-        raise InputError(f"must be > {key.exclusive_minimum:g}, got {value!r}", key=path)
-    return value
-
-
-def _table(data: Any, schema: dict[str, Key], path: str) -> dict[str, Any]:
-    """Validate one table; return every key of the schema, defaults filled in."""
-    if not isinstance(data, dict):
-        raise InputError(f"expected a table, got {type(data).__name__}", key=path)
-    for name in data:
-        if name not in schema:
-            raise InputError(f"unknown key '{name}'.{_suggest(name, schema)}", key=f"{path}.{name}")
-    out = {}
-    for name, key in schema.items():
-        if name in data:
-            out[name] = _check_value(key, data[name], f"{path}.{name}")
-        elif key.required:
-            raise InputError(f"is required ({key.doc})", key=f"{path}.{name}")
-        else:
-            out[name] = key.default
-    return out
-
-
 def _one_of(values: dict[str, Any], names: tuple[str, ...], path: str, what: str) -> str:
     given = [n for n in names if values[n] is not None]
     if len(given) != 1:
@@ -373,26 +258,18 @@ class Scenario:
             portable=sim["portable"],
         )
 
-    def contact_law(self) -> ContactLaw:
-        c = self.contact
-        if c["model"] == "hertz_mindlin":
-            return HertzMindlinContact(self.materials, c["restitution"], c["mu"], c["no_tension"],
-                                       self.pair_overrides, c["mu_roll"], c["cohesion"], c["work_of_adhesion"],
-                                       c["rolling_model"], c["rolling_damping"])
-        if c["work_of_adhesion"] > 0.0 or any(dict(changes).get("work_of_adhesion") for _, _, changes in
-                                              self.pair_overrides):
-            raise InputError("JKR adhesion needs the Hertz contact: set contact.model = \"hertz_mindlin\", or use "
-                             "the linear cohesion (contact.cohesion)", key="contact.work_of_adhesion")
-        common = dict(k_t=c["k_t"], gamma_t=c["gamma_t"], mu=c["mu"], no_tension=c["no_tension"],
-                      pair_overrides=self.pair_overrides, mu_roll=c["mu_roll"], cohesion=c["cohesion"],
-                      rolling_model=c["rolling_model"], rolling_damping=c["rolling_damping"])
-        if c["contact_time"] is not None:
+    def contact_law(self) -> ContactModel:
+        """The contact model of ``[contact]`` (:mod:`graindem.contact.presets`), with the materials and the
+        ``[[material_pair]]`` overrides; a linear ``contact_time`` refers to the lightest contact of the particles."""
+        c = {k: v for k, v in self.contact.items() if k != "model"}
+
+        def lightest() -> float:
             kinds = contact_kinds(self.particles, self.walls)
             if not kinds:
                 raise InputError("needs at least one possible contact", key="contact.contact_time")
-            return LinearContact.from_contact_time(c["contact_time"], c["restitution"],
-                                                   min(m for _, m in kinds), **common)
-        return LinearContact(k_n=c["k_n"], restitution=c["restitution"], gamma_n=c["gamma_n"], **common)
+            return min(m for _, m in kinds)
+
+        return PRESETS[self.contact["model"]].build(c, self.materials, self.pair_overrides, lightest)
 
     def steps(self, dt: float) -> int:
         """Number of steps: ``steps``, or ``duration / dt`` rounded up (to the nearest when within 1e-9)."""
@@ -406,34 +283,21 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
     """Validate a scenario given as nested dicts (as TOML parses)."""
     for name in data:
         if name not in SCHEMA:
-            raise InputError(f"unknown section '{name}'.{_suggest(name, SCHEMA)}", key=name)
-    tables = {name: _table(data.get(name, {}), SCHEMA[name], name) for name in TABLES}
+            raise InputError(f"unknown section '{name}'.{suggest(name, SCHEMA)}", key=name)
+    # [contact] is validated by the keys of its model (graindem.contact.presets), the other tables by SCHEMA
+    tables = {name: validate_table(data.get(name, {}), SCHEMA[name], name) for name in TABLES if name != "contact"}
     _one_of(tables["simulation"], ("duration", "steps"), "simulation", "how long to run")
     if not tables["simulation"]["energy_ledger"]:
         if data.get("output", {}).get("energy"):
             raise InputError("energy.csv is the energy ledger, which simulation.energy_ledger = false turns off: "
                              "set one of them to the other's value", key="output.energy")
         tables["output"]["energy"] = False
-    contact = tables["contact"]
+    given = data.get("contact", {})
+    if not isinstance(given, dict):
+        raise InputError(f"expected a table, got {type(given).__name__}", key="contact")
+    model = check_value(SCHEMA["contact"]["model"], given.get("model", "linear"), "contact.model")
+    contact = {"model": model, **validated_values(model, {k: v for k, v in given.items() if k != "model"})}
     materials = _materials(data.get("material", []))
-    if contact["model"] == "hertz_mindlin":
-        for name in ("k_n", "gamma_n", "contact_time", "k_t", "gamma_t"):
-            if name in data.get("contact", {}):
-                raise InputError("is a key of the linear model; hertz_mindlin derives its stiffness from the "
-                                 "materials' youngs_modulus and poisson_ratio", key=f"contact.{name}")
-        if contact["restitution"] is None:
-            raise InputError("is required for hertz_mindlin (e in (0, 1])", key="contact.restitution")
-    elif contact["contact_time"] is not None:
-        if contact["k_n"] is not None:
-            raise InputError("give k_n or contact_time, not both", key="contact.contact_time")
-        if contact["restitution"] is None or contact["gamma_n"] is not None:
-            raise InputError("contact_time needs restitution (and no gamma_n)", key="contact.restitution")
-    else:
-        if contact["k_n"] is None:
-            raise InputError("is required (normal stiffness [N/m]), or give contact_time", key="contact.k_n")
-        _one_of(contact, ("restitution", "gamma_n"), "contact", "the normal damping")
-    if contact["restitution"] is not None and contact["restitution"] > 1.0:
-        raise InputError(f"must lie in (0, 1], got {contact['restitution']!r}", key="contact.restitution")
     names = {m.name: k for k, m in enumerate(materials)}
 
     sim_table = tables["simulation"]
@@ -453,7 +317,7 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
     if not isinstance(raw_particles, list) or (not raw_particles and from_file is None and filled is None):
         raise InputError("at least one [[particle]] (or a [[fill]] or a particles_file) is required",
                          key="particle")
-    rows = [_table(p, SCHEMA["particle"], f"particle[{k}]") for k, p in enumerate(raw_particles)]
+    rows = [validate_table(p, SCHEMA["particle"], f"particle[{k}]") for k, p in enumerate(raw_particles)]
     mass = np.empty(len(rows))
     material_index = np.zeros(len(rows), np.int32)
     for k, row in enumerate(rows):
@@ -485,16 +349,17 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
     wall_rows = [_wall(w, f"wall[{k}]") for k, w in enumerate(raw_walls)]
     wall_material = [0 if w["material"] is None else _material_index(names, w["material"], f"wall[{k}].material")
                      for k, w in enumerate(wall_rows)]
-    if contact["model"] == "hertz_mindlin":
+    model = contact["model"]
+    if PRESETS[model].needs_materials:
         if from_file is not None and sim_table["particles_material"] is None:
-            raise InputError("hertz_mindlin needs the material of the file's particles",
+            raise InputError(f"{model} needs the material of the file's particles",
                              key="simulation.particles_material")
         for k, row in enumerate(rows):
             if row["material"] is None:
-                raise InputError("hertz_mindlin needs every particle's material", key=f"particle[{k}].material")
+                raise InputError(f"{model} needs every particle's material", key=f"particle[{k}].material")
         for k, w in enumerate(wall_rows):
             if w["material"] is None:
-                raise InputError("hertz_mindlin needs every wall's material", key=f"wall[{k}].material")
+                raise InputError(f"{model} needs every wall's material", key=f"wall[{k}].material")
     walls = Walls.create([w["point"] for w in wall_rows], [w["direction"] for w in wall_rows], material=wall_material,
                          velocity=[w["velocity"] for w in wall_rows], shape=[SHAPES[w["kind"]] for w in wall_rows],
                          size=np.reshape([w["size"] for w in wall_rows], (-1, 2)),
@@ -518,9 +383,11 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
                 raise InputError(f"along the periodic axis {'xyz'[axis]} the inlet box must stay 1.5 largest "
                                  f"diameters ({1.5 * d_max:.4g} m) inside {list(bounds)}, so that no particle is "
                                  "placed onto another's periodic image", key=f"inlet[{k}].box_min")
-    return Scenario(tables["simulation"], contact, particles, walls, tables["output"], source,
-                    materials, checkpoint, data,
-                    _pair_overrides(data.get("material_pair", []), names), inlets, wall_displacement)
+    scenario = Scenario(tables["simulation"], contact, particles, walls, tables["output"], source, materials,
+                        checkpoint, data, _pair_overrides(data.get("material_pair", []), names), inlets,
+                        wall_displacement)
+    scenario.contact_law()  # the model's own checks, before any work starts
+    return scenario
 
 
 def _inlets(raw: Any, names: dict[str, int], materials: tuple[Material, ...], dimension: int, model: str) -> tuple:
@@ -547,8 +414,8 @@ def _group_material(row: dict, path: str, names: dict[str, int], materials: tupl
     if row["material"] is not None:
         material = _material_index(names, row["material"], f"{path}.material")
         density = density if density is not None else materials[material].density
-    elif model == "hertz_mindlin":
-        raise InputError("hertz_mindlin needs the material of these spheres", key=f"{path}.material")
+    elif PRESETS[model].needs_materials:
+        raise InputError(f"{model} needs the material of these spheres", key=f"{path}.material")
     if density is None:
         raise InputError("give the density [kg/m^3] or a material with a density", key=f"{path}.density")
     return density, material
@@ -573,7 +440,7 @@ _WALL_KEYS = {  # per kind: the keys it needs (its direction first), and those t
 
 def _wall(raw: Any, path: str) -> dict[str, Any]:
     """One validated [[wall]]; ``direction`` is its normal or axis, ``size`` (2,) its radius or half-widths."""
-    w = _table(raw, SCHEMA["wall"], path)
+    w = validate_table(raw, SCHEMA["wall"], path)
     kind = w["kind"]
     needs = _WALL_KEYS[kind]
     for key in needs:
@@ -643,7 +510,8 @@ def _array_rows(raw: Any, section: str) -> list[tuple[str, dict[str, Any]]]:
     """(key path, validated table) of each entry of an array of tables such as [[fill]]."""
     if not isinstance(raw, list):
         raise InputError(f"expected [[{section}]] entries", key=section)
-    return [(f"{section}[{k}]", _table(table, SCHEMA[section], f"{section}[{k}]")) for k, table in enumerate(raw)]
+    return [(f"{section}[{k}]", validate_table(table, SCHEMA[section], f"{section}[{k}]"))
+            for k, table in enumerate(raw)]
 
 
 def _materials(raw: Any) -> tuple[Material, ...]:

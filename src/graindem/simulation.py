@@ -25,7 +25,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import analytic, compiling, warmup
-from ._kernels.adhesion import jkr_separation_overlap
 from ._kernels.cells import find_pairs
 from ._kernels.contacts import (
     balanced_bounds,
@@ -38,39 +37,31 @@ from ._kernels.history import active_rows, carry_rows
 from ._kernels.integrate import drift, integration_kernels, kick, total_forces
 from ._kernels.layout import (
     ACTING,
-    ALPHA,
-    COHESION,
     CROSSED_ROW,
     DISSIPATED_ADHESION,
     DISSIPATED_ROLLING,
-    E_STAR,
     FN_DAMPING,
     FN_ELASTIC,
     FORCE,
-    GAMMA_T,
     IDLE,
     INDEX,
-    MU_ROLL,
     NENERGY,
     NGUARD,
     NHIST,
     NHIST_ROLLING,
     NORMAL,
-    NORMAL_HERTZ,
-    NORMAL_MODEL,
     NREPORT,
     ODD_COLUMNS,
     OVERLAP,
     STORED,
     VIMPACT,
     WALL_WORK,
-    WORK_OF_ADHESION,
     WORST,
     WORST_ROW,
 )
 from ._kernels.surfaces import wall_candidates as wall_candidates_kernel
 from ._kernels.twins import use_parallel
-from .contact import ContactLaw, HertzMindlinContact
+from .contact import ContactModel
 from .errors import InputError, NonFiniteStateError, UnphysicalContactError, UnstableError
 from .neighbor import VerletList
 from .neighbor.order import morton_order
@@ -177,22 +168,18 @@ def expected_impact_speed(particles: Particles, gravity: NDArray[np.float64]) ->
     return max(v, 1e-3)
 
 
-def contact_types(particles: Particles, walls: Walls, contact: ContactLaw,
+def contact_types(particles: Particles, walls: Walls, contact: ContactModel,
                   impact_speed: float = 1.0) -> list[ContactType]:
     """Derived constants of the lightest contact of each kind; of the particle-wall kinds (one per wall
     material) only the shortest is kept."""
     out: dict[str, ContactType] = {}
     for kind, m_eff, r_eff, a, b in _contact_kinds(particles, walls):
         impact = contact.collision(m_eff, r_eff, impact_speed, a, b)
-        if isinstance(contact, HertzMindlinContact):
-            elastic = analytic.HertzImpact(impact.e_star, r_eff, m_eff, impact_speed).contact_time
-            i = _lightest(particles)[0]
-            radius = float(particles.radius[i])
-            rayleigh = contact.rayleigh_time(radius, float(particles.mass[i]) / (4.0 / 3.0 * math.pi * radius**3),
-                                             int(particles.material[i]))
-        else:
-            elastic = math.pi * math.sqrt(m_eff / contact.k_n)
-            rayleigh = math.nan
+        elastic = contact.elastic_contact_time(m_eff, r_eff, impact_speed, a, b)
+        i = _lightest(particles)[0]
+        radius = float(particles.radius[i])
+        rayleigh = contact.rayleigh_time(radius, float(particles.mass[i]) / (4.0 / 3.0 * math.pi * radius**3),
+                                         int(particles.material[i]))
         t = ContactType(kind, m_eff, r_eff, impact.contact_time, impact.restitution, elastic, impact_speed,
                         rayleigh)
         if kind not in out or t.time_scale < out[kind].time_scale:
@@ -228,15 +215,6 @@ def auto_time_step(types: list[ContactType]) -> float:
     if not types:
         raise InputError("dt = 'auto' needs at least one possible contact; give dt in seconds", key="dt")
     return min(t.time_scale for t in types) / DT_AUTO_DIVISOR
-
-
-def _adhesion_range(table: NDArray[np.float64], largest_radius: float) -> float:
-    """The largest tension overlap -delta_c at which a JKR contact of the table still holds [m] (at R* of
-    the largest sphere against a plane, the largest R* there is), 0 without JKR adhesion."""
-    jkr = (table[:, :, NORMAL_MODEL] == NORMAL_HERTZ) & (table[:, :, WORK_OF_ADHESION] > 0.0)
-    return max((-jkr_separation_overlap(largest_radius, e_star, w)
-                for e_star, w in zip(table[:, :, E_STAR][jkr], table[:, :, WORK_OF_ADHESION][jkr], strict=True)),
-               default=0.0)
 
 
 def _resolve_threads(threads: int | None) -> int:
@@ -343,7 +321,7 @@ class Simulation:
     ----------
     particles : the spheres (modified in place as the simulation runs)
     walls : planes and cylinders (:class:`Walls`), or None; moved and turned in place as they move
-    contact : the contact law (:class:`LinearContact` or :class:`HertzMindlinContact`)
+    contact : the contact model (:class:`graindem.contact.ContactModel`, e.g. ``contact_model("linear", ...)``)
     dt : time step [s], or "auto" (t_c / 50 of the shortest contact)
     gravity : body acceleration [m/s^2], shape (3,)
     dimension : 2 (centres in the plane z = 0, spin about z only) or 3
@@ -396,7 +374,7 @@ class Simulation:
         self,
         particles: Particles,
         walls: Walls | None,
-        contact: ContactLaw,
+        contact: ContactModel,
         *,
         dt: float | str = "auto",
         gravity: Iterable[float] = (0.0, 0.0, 0.0),
@@ -477,15 +455,15 @@ class Simulation:
         self._dissipation_last = np.zeros(STORED)
         self._elastic_energy = 0.0
         self._bounds = np.zeros(self.threads + 1, np.int64)
-        # only tangential dashpots read the predicted spin: linear ones from gamma_t, Hertz-Mindlin's from alpha
-        hertz = self.table[:, :, NORMAL_MODEL] == NORMAL_HERTZ
-        self._spin = bool(np.any(self.table[:, :, GAMMA_T] > 0.0) or np.any(hertz & (self.table[:, :, ALPHA] > 0.0)))
-        self._rolling = bool(np.any(self.table[:, :, MU_ROLL] > 0.0))
-        # the contact loops compiled without the Hertz-Mindlin law, cohesion and rolling resistance when no pair
-        # has them (the same forces, faster)
-        extended = bool(np.any(hertz) or np.any(self.table[:, :, COHESION] > 0.0) or self._rolling)
+        # what the contact loops need: compiled without the laws beyond the linear one when no pair has them (the
+        # same forces, faster), predicted spins only for tangential dashpots, rolling columns only with rolling
+        self.flags = contact.flags(self.table, float(everyone.radius.max(initial=0.0)))
+        """What the contact loops need (:class:`graindem.contact.KernelFlags`)."""
+        self._spin = self.flags.spin
+        self._rolling = self.flags.rolling
+        extended = self.flags.extended
         self._loops = contact_loops(extended, self.ledger, self.parallel_kernels)
-        self._adhesion_range = _adhesion_range(self.table, float(everyone.radius.max(initial=0.0)))
+        self._adhesion_range = self.flags.adhesion_range
 
         # walls whose point follows a table of displacements (piecewise linear in time) from where they start
         self._wall_displacement = {int(k): (np.asarray(t, float), np.asarray(d, float).reshape(-1, 3))
@@ -529,7 +507,7 @@ class Simulation:
         self._cell = cutoff  # [m] the side of the cells the renumbering orders
         self._reordered_at = -1  # step of the last renumbering (-1: none yet)
         # rows with the rolling columns only where some pair has rolling resistance
-        width = NHIST_ROLLING if self._rolling else NHIST
+        width = self.flags.history_width
         self.pairs = _ContactArrays(np.zeros((0, 2), INDEX), np.zeros((0, width)), np.zeros(0, np.int8))
         self.wall_contacts = _ContactArrays(np.zeros((0, 2), INDEX), np.zeros((0, width)), np.zeros(0, np.int8))
         self._reach = 0.0
@@ -1123,7 +1101,7 @@ class Simulation:
         self._reordered_at = int(state.get("reordered_at", -1))
         self.inv_mass = p.inverse_mass
         self.inv_inertia = p.inverse_inertia
-        width = NHIST_ROLLING if self._rolling else NHIST
+        width = self.flags.history_width
         self.pairs, self.wall_contacts = (
             _ContactArrays(state[f"{name}.index"].astype(INDEX), _history_columns(state[f"{name}.history"], width),
                            state[f"{name}.state"].astype(np.int8))

@@ -82,7 +82,7 @@ def run_job(kind: Kind, job: str) -> None:
     """Compile one job of ``kind`` in this process: a few steps of a small run that calls its kernels."""
     import numpy as np
 
-    from .contact import HertzMindlinContact, LinearContact
+    from .contact import contact_model
     from .materials import Material
     from .particles import Particles
     from .simulation import Simulation
@@ -97,9 +97,10 @@ def run_job(kind: Kind, job: str) -> None:
         particles = Particles.create([(0.0, 0.0, 1.05 * radius)], radius, density=2500.0)
         walls = Walls.create([(0.0, 0.0, 0.0)], [(0.0, 0.0, 1.0)])
     if kind.extended:
-        contact = HertzMindlinContact((Material("glass", 2500.0, 1e7, 0.3),), restitution=0.5, mu=0.3)
+        contact = contact_model("hertz_mindlin", materials=(Material("glass", 2500.0, 1e7, 0.3),), restitution=0.5,
+                                mu=0.3)
     else:
-        contact = LinearContact(k_n=100.0, restitution=0.5, k_t=28.0, mu=0.3)
+        contact = contact_model("linear", k_n=100.0, restitution=0.5, k_t=28.0, mu=0.3)
     sim = Simulation(particles, walls, contact, gravity=(0.0, 0.0, -9.81), dt=1e-6, threads=kind.threads,
                      energy_ledger=kind.ledger, parallel_kernels=kind.parallel)
     for _ in range(2):

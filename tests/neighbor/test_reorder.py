@@ -6,7 +6,7 @@ on bit for bit."""
 import numpy as np
 import pytest
 
-from graindem.contact import LinearContact
+from graindem.contact import contact_model
 from graindem.neighbor.order import morton_order
 from graindem.observers import Recorder, contacts_by_id
 from graindem.particles import Particles
@@ -41,7 +41,7 @@ def _pile(order, reorder_every, mu_roll=0.0):
     particles = Particles(**fields)
     walls = Walls.create([[0, 0, 0], [0, 0, 0], [0.02, 0, 0], [0, 0, 0], [0, 0.02, 0]],
                          [[0.2, 0, 1], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]])
-    contact = LinearContact(k_n=500.0, restitution=0.5, k_t=150.0, mu=0.4, mu_roll=mu_roll,
+    contact = contact_model("linear", k_n=500.0, restitution=0.5, k_t=150.0, mu=0.4, mu_roll=mu_roll,
                             rolling_model="epsd" if mu_roll else "constant")
     return Simulation(particles, walls, contact, dt=2e-6, gravity=(0, 0, -9.81), skin=0.2 * R,
                       reorder_every=reorder_every)

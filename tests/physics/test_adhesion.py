@@ -149,7 +149,8 @@ def _adhesive(contact, **simulation):
 
 
 @pytest.mark.parametrize("contact, simulation, key", [
-    ({"model": "linear", "k_n": 100.0, "restitution": 0.5, "cohesion": 10.0, "no_tension": True}, {}, "cohesion"),
+    ({"model": "linear", "k_n": 100.0, "restitution": 0.5, "cohesion": 10.0, "no_tension": True}, {},
+     "contact.cohesion"),
     ({"model": "hertz_mindlin", "restitution": 0.5, "work_of_adhesion": 0.1, "no_tension": True}, {},
      "contact.work_of_adhesion"),
     ({"model": "linear", "k_n": 100.0, "restitution": 0.5, "work_of_adhesion": 0.1}, {}, "contact.work_of_adhesion"),

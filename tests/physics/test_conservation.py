@@ -5,14 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from graindem import LinearContact, Particles, Recorder, Simulation
+from graindem import Particles, Recorder, Simulation, contact_model
 
 
 def _pair(dimension=3, e=0.9, masses=(1.0, 1.0), radii=(0.0025, 0.0025), v=(1.0, -1.0)):
     r1, r2 = radii
     p = Particles.create([[-r1 - 1e-4, 0, 0], [r2 + 1e-4, 0, 0]], [r1, r2],
                          velocity=[[v[0], 0, 0], [v[1], 0, 0]], mass=[m * 1.6e-4 for m in masses])
-    return Simulation(p, None, LinearContact(k_n=3e5, restitution=e), dt="auto", dimension=dimension)
+    return Simulation(p, None, contact_model("linear", k_n=3e5, restitution=e), dt="auto", dimension=dimension)
 
 
 def test_momentum_conserved_to_round_off():
@@ -88,7 +88,7 @@ def test_ledger_books_the_work_of_a_driven_particle(fixed_first):
     order = (driven, struck) if fixed_first else (struck, driven)
     p = Particles.create([o[0] for o in order], r, velocity=[o[1] for o in order], omega=[o[2] for o in order],
                          density=2500.0, fixed=[fixed_first, not fixed_first])
-    law = LinearContact(k_n=3e3, restitution=0.5, k_t=1e3, mu=0.3, mu_roll=0.05)
+    law = contact_model("linear", k_n=3e3, restitution=0.5, k_t=1e3, mu=0.3, mu_roll=0.05)
     sim = Simulation(p, None, law, dt="auto")
     start = sim.energy_ledger()["total"]
     free = 1 if fixed_first else 0

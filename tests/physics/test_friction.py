@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from graindem import LinearContact, Particles, Recorder, Simulation, Walls
+from graindem import Particles, Recorder, Simulation, Walls, contact_model
 
 R, RHO, G, MU, V0, KN = 0.005, 2500.0, 9.81, 0.3, 0.5, 1e5
 
@@ -18,7 +18,7 @@ R, RHO, G, MU, V0, KN = 0.005, 2500.0, 9.81, 0.3, 0.5, 1e5
 @pytest.fixture(scope="module")
 def rolling():
     m = RHO * 4.0 / 3.0 * math.pi * R**3
-    contact = LinearContact(k_n=KN, restitution=0.3, k_t=2.0 / 7.0 * KN, mu=MU)
+    contact = contact_model("linear", k_n=KN, restitution=0.3, k_t=2.0 / 7.0 * KN, mu=MU)
     h0 = m * G / KN  # start at the static overlap, so the normal force is m g from the first step
     p = Particles.create([[0.0, 0.0, R - h0]], R, velocity=[[V0, 0.0, 0.0]], density=RHO)
     sim = Simulation(p, Walls.create([[0, 0, 0]], [[0, 0, 1]]), contact, dt="auto", gravity=[0, 0, -G])

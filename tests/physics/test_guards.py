@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from graindem import LinearContact, NonFiniteStateError, Particles, Simulation, UnphysicalContactError, Walls
+from graindem import NonFiniteStateError, Particles, Simulation, UnphysicalContactError, Walls, contact_model
 from graindem.experiments.collision import Collision
 
-PAPER = LinearContact(k_n=3e5, restitution=0.9)
+PAPER = contact_model("linear", k_n=3e5, restitution=0.9)
 
 
 def paper_collision(v=(1.0, -1.0)):
@@ -44,7 +44,7 @@ def test_set_up_b_overlap_guard():
 
 
 def test_guard_fraction_is_configurable():
-    col = Collision(LinearContact(k_n=3e5, restitution=0.9), (0.0025, 0.0025), (1.6e-4, 1.6e-4), (1.0, -1.0))
+    col = Collision(contact_model("linear", k_n=3e5, restitution=0.9), (0.0025, 0.0025), (1.6e-4, 1.6e-4), (1.0, -1.0))
     # the physical set reaches 1.25 % of R: a 1 % limit trips, the default does not
     col.simulate(col.impact().contact_time / 50, 2.5e-5)
     p = Particles.create([[-0.00251, 0, 0], [0.00251, 0, 0]], 0.0025, velocity=[[1, 0, 0], [-1, 0, 0]],
@@ -57,7 +57,7 @@ def test_guard_fraction_is_configurable():
 def test_non_finite_state_stops_with_a_diagnosis():
     """A body force that overflows double precision within a few steps (before any energy check)."""
     p = Particles.create([[0, 0, 0]], 0.1, mass=1.0)
-    sim = Simulation(p, None, LinearContact(k_n=1e3, restitution=0.5), dt=1.0, gravity=[1e308, 0, 0])
+    sim = Simulation(p, None, contact_model("linear", k_n=1e3, restitution=0.5), dt=1.0, gravity=[1e308, 0, 0])
     with np.errstate(over="ignore", invalid="ignore"):
         with pytest.raises(NonFiniteStateError, match=r"particle 0 became non-finite during step \d+") as info:
             sim.run(100)
@@ -70,7 +70,7 @@ def test_particle_escaping_through_a_wall_is_stopped():
     stops and names the particle, the wall and the fix."""
     p = Particles.create([[0.001, 0, 0]], 0.1, mass=1.0)
     walls = Walls.create([[-0.095, 0, 0], [0.095, 0, 0]], [[1, 0, 0], [-1, 0, 0]])
-    sim = Simulation(p, walls, LinearContact(k_n=900.0, restitution=1.0), dt=0.2, allow_large_dt=True,
+    sim = Simulation(p, walls, contact_model("linear", k_n=900.0, restitution=1.0), dt=0.2, allow_large_dt=True,
                      max_overlap_fraction=1e300)
     with pytest.raises(UnphysicalContactError, match="particle 0 and wall 1.*passed through the wall.*raise k_n"):
         sim.run(10_000)
@@ -82,9 +82,9 @@ def test_energy_growth_stops_an_unstable_run():
     from graindem import Walls
     from graindem.errors import UnstableError
 
-    law = LinearContact(k_n=1e4, restitution=0.9)
+    law = contact_model("linear", k_n=1e4, restitution=0.9)
     m = 2500.0 * 4 / 3 * math.pi * 0.005**3
-    t_c = law.impact(m).contact_time
+    t_c = law.collision(m, 0.0, 1.0).contact_time
     p = Particles.create([[0, 0, 0.005 - m * 9.81 / 1e4]], 0.005, density=2500.0)
     sim = Simulation(p, Walls.create([[0, 0, 0]], [[0, 0, 1]]), law, dt=t_c / 1.2, gravity=[0, 0, -9.81],
                      allow_large_dt=True, max_overlap_fraction=1e300)

@@ -4,7 +4,7 @@ images is in tests/neighbor; the stress ratio against mu(I) is ``python -m grain
 
 import numpy as np
 
-from graindem.contact import LinearContact
+from graindem.contact import contact_model
 from graindem.experiments import shear
 from graindem.particles import Particles
 from graindem.simulation import Simulation
@@ -24,7 +24,7 @@ def test_free_particles_keep_their_streamline_across_the_boundary():
     radius = np.full(n, 1e-4)
     velocity = np.column_stack([RATE * (x[:, 1] - 0.5 * L), rng.choice([-1, 1], n) * 0.3, np.zeros(n)])
     p = Particles.create(x, radius, velocity=velocity, density=2500.0)
-    sim = Simulation(p, None, LinearContact(k_n=1.0, restitution=0.5), periodic=[(0, L)] * 3, dt=1e-5,
+    sim = Simulation(p, None, contact_model("linear", k_n=1.0, restitution=0.5), periodic=[(0, L)] * 3, dt=1e-5,
                      shear_rate=RATE)
     start = sim.energy_ledger()["total"]
     sim.run(5000)  # 0.05 s: each particle crosses the box along y once or more

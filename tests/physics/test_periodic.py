@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from graindem import LinearContact, Particles, Simulation, Walls
+from graindem import Particles, Simulation, Walls, contact_model
 from graindem.errors import InputError
 
 R, RHO, L = 0.001, 2500.0, 0.03
-CONTACT = LinearContact(k_n=1e4, restitution=0.5, k_t=1e4 * 2 / 7, mu=0.5)
+CONTACT = contact_model("linear", k_n=1e4, restitution=0.5, k_t=1e4 * 2 / 7, mu=0.5)
 
 
 def _cluster(shift: float, periodic: bool):

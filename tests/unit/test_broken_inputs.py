@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import tomli_w
 
-from graindem import HertzMindlinContact, InputError, Material
+from graindem import InputError, Material, contact_model
 from graindem.cli import main
 from graindem.io import read_checkpoint
 
@@ -307,5 +307,5 @@ def test_a_hertz_material_without_elastic_constants_is_refused(tmp_path, capsys,
     given = {"youngs_modulus": 3.8e11, "poisson_ratio": 0.23}
     del given[key]
     with pytest.raises(InputError, match='required by the contact law contact.model = "hertz_mindlin"') as info:
-        HertzMindlinContact((Material("alumina", density=4000.0, **given),), restitution=0.9)
+        contact_model("hertz_mindlin", materials=(Material("alumina", density=4000.0, **given),), restitution=0.9)
     assert info.value.key == f"material[0].{key}"

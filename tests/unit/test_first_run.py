@@ -36,10 +36,10 @@ def test_serial_twins_give_the_bits_of_the_parallel_kernels():
 def test_a_run_without_candidates_does_not_call_the_contact_loops():
     """No walls, and spheres too far apart to touch: neither loop is called (so neither is compiled), and the
     force is the weight alone."""
-    from graindem import LinearContact, Particles, Simulation
+    from graindem import Particles, Simulation, contact_model
 
     particles = Particles.create([(0.0, 0.0, 0.0), (0.1, 0.0, 0.0)], 0.001, density=2500.0)
-    sim = Simulation(particles, None, LinearContact(k_n=100.0, restitution=0.5), gravity=(0.0, 0.0, -9.81),
+    sim = Simulation(particles, None, contact_model("linear", k_n=100.0, restitution=0.5), gravity=(0.0, 0.0, -9.81),
                      dt=1e-5)
 
     def refuse(*args):
@@ -97,7 +97,7 @@ def test_a_cache_that_cannot_be_written_falls_back_to_a_temporary_one(tmp_path):
         "import numba, graindem\n"
         "from graindem._kernels import UNWRITABLE_CACHE\n"
         "p = graindem.Particles.create([(0.0, 0.0, 0.0)], 0.001, density=2500.0)\n"
-        "sim = graindem.Simulation(p, None, graindem.LinearContact(k_n=100.0, restitution=0.5), dt=1e-5,"
+        "sim = graindem.Simulation(p, None, graindem.contact_model('linear', k_n=100.0, restitution=0.5), dt=1e-5,"
         " gravity=(0.0, 0.0, -9.81))\n"
         "sim.run(10)\n"
         "print(UNWRITABLE_CACHE)\n"

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from graindem.contact import LinearContact
+from graindem.contact import contact_model
 from graindem.particles import Particles
 from graindem.simulation import Simulation
 from graindem.stress import stress
@@ -15,7 +15,7 @@ R = 1e-3
 def _box(positions, velocities=None, rate=0.0):
     p = Particles.create(positions, R, velocity=np.zeros((len(positions), 3)) if velocities is None else velocities,
                          density=2500.0)
-    sim = Simulation(p, None, LinearContact(k_n=1e3, restitution=0.5), periodic=[(0, L)] * 3, shear_rate=rate,
+    sim = Simulation(p, None, contact_model("linear", k_n=1e3, restitution=0.5), periodic=[(0, L)] * 3, shear_rate=rate,
                      dt=1e-6)
     sim.run(1)
     return sim

@@ -47,6 +47,7 @@ from .layout import (
     KN,
     MU_ROLL,
     NORMAL_HERTZ,
+    NORMAL_JKR,
     NORMAL_MODEL,
     OVERLAP,
     ROLL_APPLIED,
@@ -112,7 +113,9 @@ def _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n, fn, h, prm,
     stored = 0.0
     released = 0.0
     if prm[ROLLING_MODEL] == ROLLING_EPSD:
-        k_n = prm[KN] if prm[NORMAL_MODEL] != NORMAL_HERTZ else 2.0 * prm[E_STAR] * math.sqrt(r_roll * max(h, 0.0))
+        # the normal stiffness: the linear laws' k_n, or the Hertz contact stiffness S_n = 2 E* sqrt(R* h)
+        hertz = prm[NORMAL_MODEL] == NORMAL_HERTZ or prm[NORMAL_MODEL] == NORMAL_JKR
+        k_n = 2.0 * prm[E_STAR] * math.sqrt(r_roll * max(h, 0.0)) if hertz else prm[KN]
         torque, stored, released = epsd_torque(hist, row, w_half, w_pred, n, fn, prm[MU_ROLL], r_roll, k_n, i_r,
                                                prm[ROLLING_DAMPING], dt)
     else:

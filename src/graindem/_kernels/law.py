@@ -1,12 +1,16 @@
-"""The contact laws as one scalar kernel, shared by particle pairs and walls.
+"""The contact model as one scalar kernel, shared by particle pairs and walls, composed of roles.
 
-Two laws, chosen per material pair by the table's NORMAL_MODEL column (one branch that always goes the same way):
+Each role is chosen per material pair by its model id in the table (:mod:`graindem._kernels.layout`; one branch
+that always goes the same way), and the roles are evaluated in a fixed order (:mod:`graindem.contact.role`):
 
-* linear: spring k_n h, dashpot c_n = gamma_n m_eff + 2 zeta sqrt(k_n m_eff), tangential spring k_t and
-  dashpot gamma_t m_eff;
-* Hertz-Mindlin: spring K h^(3/2) with K = 4/3 E* sqrt(R*), dashpot c_n = alpha sqrt(m_eff S_n) with
-  S_n = 2 E* sqrt(R* h) (Tsuji-type), tangential Mindlin no-slip stiffness k_t = 8 G* sqrt(R* h) and
-  dashpot alpha sqrt(m_eff k_t).
+* normal law: the linear spring k_n h; Hertz, K h^(3/2) with K = 4/3 E* sqrt(R*); JKR (Hertz with adhesion of the
+  contact area);
+* cohesion: the linear cohesion c pi a^2 (:mod:`graindem._kernels.adhesion`);
+* damping: viscous, c_n = gamma_n m_eff + 2 zeta sqrt(k_n m_eff), or Tsuji's, c_n = alpha sqrt(m_eff S_n) with
+  S_n = 2 E* a;
+* tangential law: a spring k_t and dashpot gamma_t m_eff, or Mindlin's no-slip stiffness k_t = 8 G* a with
+  dashpot alpha sqrt(m_eff k_t);
+* rolling resistance, in the contact loops (:mod:`graindem._kernels.contacts`).
 
 Everything else is shared: the timing of contact events, the implicit normal dashpot, the tangential
 spring with history and the Coulomb slider.
@@ -57,6 +61,8 @@ from .adhesion import (
 from .layout import (
     ALPHA,
     COHESION,
+    DAMPING_MODEL,
+    DAMPING_TSUJI,
     DEFICIT,
     E_ROLLING,
     E_STAR,
@@ -70,9 +76,12 @@ from .layout import (
     MU,
     NO_TENSION,
     NORMAL,
-    NORMAL_HERTZ,
+    NORMAL_JKR,
+    NORMAL_LINEAR,
     NORMAL_MODEL,
     ROLL_SPRING,
+    TANGENTIAL_MINDLIN,
+    TANGENTIAL_MODEL,
     VIMPACT,
     WORK_OF_ADHESION,
     XI,
@@ -122,7 +131,7 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     was_active : the contact acted in the last step (its state is not IDLE)
     correct_timing : treat first touch and separation inside a step (module docstring)
     dt : time step [s]
-    extended : some pair of the table has the Hertz-Mindlin law or cohesion; when false (a constant of the
+    extended : some pair of the table has a role beyond the linear ones; when false (a constant of the
         compiled loop: :func:`graindem._kernels.contacts.contact_loops`) their code is left out
 
     Returns
@@ -135,9 +144,8 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     next step needs (FN_APPLIED, NORMAL, the spring).
     """
     zero = (0.0, 0.0, 0.0)
-    jkr = extended and prm[NORMAL_MODEL] == NORMAL_HERTZ and prm[WORK_OF_ADHESION] > 0.0
     # a formed JKR contact ends at delta_c < 0, every other contact at h = 0: ``gap`` is the way to that end
-    threshold = jkr_end_overlap(r_i, r_j, prm) if jkr and was_active else 0.0
+    threshold = jkr_end_overlap(r_i, r_j, prm) if extended and prm[NORMAL_MODEL] == NORMAL_JKR and was_active else 0.0
     gap = h - threshold
     hdot_pred = -dot(v_dash, n)
     a = -0.5
@@ -164,27 +172,47 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     h_mid = h + hdot_pred * dt * 0.5 * (a + b)
     m_eff = 1.0 / inv_m_eff
     holds = gap > 0.0  # the contact holds at t_n (else it acts only in the part of the cell before or after)
-    if extended and prm[NORMAL_MODEL] == NORMAL_HERTZ:
-        spring_mid, spring, stored, gamma, kt, c_t, cap_shift = hertz_mindlin_normal(
-            h, h_mid, h + hdot_pred * dt * a, h + hdot_pred * dt * b, a > -0.5 or b < 0.5, r_i, r_j, inv_m_eff,
-            prm, jkr, was_active, holds)
+    # the roles in their fixed order (graindem.contact.role): normal law, cohesion, damping, tangential law; rolling
+    # resistance follows in the contact loops. Each is chosen by its model id in the table; without ``extended``
+    # only the linear ones are compiled.
+    # normal law: the elastic (and adhesive) force over the active part and at t_n, its energy, the factors of the
+    # contact size that damping and tangential stiffness read (size_damping, size_tangential: two each, multiplied
+    # in order, so each law keeps the exact arithmetic of its formula), the shift of the Coulomb limit and the energy
+    # a plastic law lost in this step
+    cap_shift = 0.0  # added to the normal force for the Coulomb limit: what adhesion takes away
+    lost = 0.0
+    damping_a = damping_b = tangential_a = tangential_b = 1.0
+    if extended and prm[NORMAL_MODEL] != NORMAL_LINEAR:
+        spring_mid, spring, stored, damping_a, damping_b, tangential_a, tangential_b, cap_shift, lost = \
+            nonlinear_normal(h, h_mid, h + hdot_pred * dt * a, h + hdot_pred * dt * b, a > -0.5 or b < 0.5, r_i,
+                             r_j, prm, was_active, holds, hist, row)
     else:
         kn = prm[KN]
         spring_mid = kn * h_mid
         spring = kn * h
         stored = 0.5 * spring * h if h > 0.0 else 0.0
-        gamma = prm[GAMMA_N]
-        if prm[ZETA_N] > 0.0:
-            gamma += 2.0 * prm[ZETA_N] * math.sqrt(kn * inv_m_eff)
-        kt = prm[KT]
-        c_t = prm[GAMMA_T] * m_eff
-        cap_shift = 0.0  # added to the normal force for the Coulomb limit: what adhesion takes away
+    # cohesion
     if extended and prm[COHESION] > 0.0:
         attraction, spring_shift, stored_shift = cohesion_terms(h_mid, h, r_i, r_j, prm[COHESION])
         spring_mid += attraction
         spring += spring_shift
         stored += stored_shift
         cap_shift = -attraction
+    # damping: per unit reduced mass [1/s]
+    if extended and prm[DAMPING_MODEL] == DAMPING_TSUJI:
+        # alpha sqrt(S_n / m), S_n = 2 E* a with a the normal law's contact size
+        gamma = prm[ALPHA] * math.sqrt(2.0 * prm[E_STAR] * damping_a * inv_m_eff) * damping_b
+    else:
+        gamma = prm[GAMMA_N]
+        if prm[ZETA_N] > 0.0:
+            gamma += 2.0 * prm[ZETA_N] * math.sqrt(prm[KN] * inv_m_eff)
+    # tangential law: stiffness [N/m] and dashpot [kg/s]
+    if extended and prm[TANGENTIAL_MODEL] == TANGENTIAL_MINDLIN:
+        kt = 8.0 * prm[G_STAR] * tangential_a * tangential_b
+        c_t = prm[ALPHA] * math.sqrt(kt * m_eff)
+    else:
+        kt = prm[KT]
+        c_t = prm[GAMMA_T] * m_eff
     c_n = gamma * m_eff
     hdot = hdot_pred
     if correct_timing and was_active:
@@ -192,8 +220,8 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
         hdot = (-dot(v_slip, n) - 0.5 * dt * (accel_other + spring * inv_m_eff)) / (1.0 + 0.5 * dt * gamma)
 
     fn = spring_mid + c_n * hdot
-    # energy ledger of this step [J]: the dashpot's work over the active part of the step
-    dissipated_normal = weight * dt * c_n * hdot * hdot
+    # energy ledger of this step [J]: the dashpot's work over the active part of the step (and a plastic law's loss)
+    dissipated_normal = weight * dt * c_n * hdot * hdot + lost
     dissipated_tangential = 0.0
     dissipated_friction = 0.0
     # point values at t_n, for output: zero while the bodies are apart at t_n (acting only through the
@@ -285,21 +313,20 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
 # a few per cent, so a table without them gets loops compiled without them (``extended``:
 # :func:`graindem._kernels.contacts.contact_loops`).
 @njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
-def hertz_mindlin_normal(h, h_mid, h_a, h_b, event, r_i, r_j, inv_m_eff, prm, jkr, was_active, holds):
-    """The Hertz-Mindlin contact (with JKR adhesion when the pair has a work of adhesion) over the active
-    part of the cell, [t_n + a dt, t_n + b dt] (:func:`contact_force`): h, h_mid, h_a, h_b the overlap at
-    t_n, at the middle of the active part and at its ends [m]; ``event`` true when a first touch or a
-    separation falls in the cell; r_i, r_j the radii [m] (r_j = 0: a plane); inv_m_eff [1/kg];
-    ``was_active``: the contact acted in the last step; ``holds``: it holds at t_n.
+def nonlinear_normal(h, h_mid, h_a, h_b, event, r_i, r_j, prm, was_active, holds, hist, row):
+    """The normal laws beyond the linear spring, by the pair's NORMAL_MODEL, over the active part of the cell,
+    [t_n + a dt, t_n + b dt] (:func:`contact_force`): h, h_mid, h_a, h_b the overlap at t_n, at the middle of the
+    active part and at its ends [m]; ``event`` true when a first touch or a separation falls in the cell; r_i, r_j
+    the radii [m] (r_j = 0: a plane); ``was_active``: the contact acted in the last step; ``holds``: it holds at
+    t_n; hist, row: the contact's history row, for laws with memory.
 
-    Returns (spring force averaged over the active part [N], spring force at t_n [N], elastic energy at t_n
-    [J], dashpot per unit reduced mass gamma [1/s], tangential stiffness [N/m], tangential dashpot [kg/s],
-    the shift of the normal force for the Coulomb limit [N]).
+    Returns (spring force averaged over the active part [N], spring force at t_n [N], elastic energy at t_n [J],
+    the two factors of the contact size a [m] that Tsuji damping reads (S_n = 2 E* a_1 a_2^2 in that order for
+    Hertz, a_2 = 1 for JKR), the two that the Mindlin stiffness reads (k_t = 8 G* a_1 a_2), the shift of the
+    normal force for the Coulomb limit [N], the energy lost to plastic deformation in this step [J]).
     """
-    m_eff = 1.0 / inv_m_eff
     r_eff = effective_radius(r_i, r_j)
-    cap_shift = 0.0
-    if jkr:
+    if prm[NORMAL_MODEL] == NORMAL_JKR:
         # the elastic-adhesive force at the middle of the active part, and the damping and tangential
         # stiffness of the JKR contact radius (S_n = 2 E* a, k_t = 8 G* a)
         e_star = prm[E_STAR]
@@ -314,13 +341,9 @@ def hertz_mindlin_normal(h, h_mid, h_a, h_b, event, r_i, r_j, inv_m_eff, prm, jk
             # not yet touching (0), or broken within this cell before t_n: it holds the work of separation
             # until it is opened and that work is booked as lost
             stored = jkr_separation_work(r_eff, e_star, w) if was_active else 0.0
-        gamma = prm[ALPHA] * math.sqrt(2.0 * e_star * a_mid * inv_m_eff)
-        kt = 8.0 * prm[G_STAR] * a_mid
-        c_t = prm[ALPHA] * math.sqrt(kt * m_eff)
         # Thornton and Yin (1991, Powder Technol. 65:153): sliding at mu |F_n + 2 F_c|
-        cap_shift = 3.0 * math.pi * w * r_eff
-        return spring_mid, spring, stored, gamma, kt, c_t, cap_shift
-    # cell averages of h^(3/2) (spring) and h^(1/4) (Tsuji dashpot) over the active part; exact for an
+        return spring_mid, spring, stored, a_mid, 1.0, a_mid, 1.0, 3.0 * math.pi * w * r_eff, 0.0
+    # Hertz: cell averages of h^(3/2) (spring) and h^(1/4) (Tsuji dashpot) over the active part; exact for an
     # overlap linear in time, and at the mid-overlap when no event falls in the cell
     hm = max(h_mid, 0.0)
     h32 = hm * math.sqrt(hm)
@@ -336,11 +359,8 @@ def hertz_mindlin_normal(h, h_mid, h_a, h_b, event, r_i, r_j, inv_m_eff, prm, jk
     spring_mid = 4.0 / 3.0 * prm[E_STAR] * root_r * h32
     spring = 4.0 / 3.0 * prm[E_STAR] * root_r * h * math.sqrt(h) if h > 0.0 else 0.0
     stored = 0.4 * spring * h  # K h^(5/2) 2/5
-    # dashpot per unit reduced mass [1/s]: alpha sqrt(S_n / m), S_n = 2 E* sqrt(R* h)
-    gamma = prm[ALPHA] * math.sqrt(2.0 * prm[E_STAR] * root_r * inv_m_eff) * h14
-    kt = 8.0 * prm[G_STAR] * root_r * math.sqrt(hm)
-    c_t = prm[ALPHA] * math.sqrt(kt * m_eff)
-    return spring_mid, spring, stored, gamma, kt, c_t, cap_shift
+    # S_n = 2 E* sqrt(R*) h^(1/4)^2, k_t = 8 G* sqrt(R*) sqrt(h)
+    return spring_mid, spring, stored, root_r, h14, root_r, math.sqrt(hm), 0.0, 0.0
 
 
 @njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
@@ -430,7 +450,7 @@ def open_contact(hist, row, prm, r_i, r_j, extended):
     adhesion)."""
     released = hist[row, E_TANGENTIAL] + (hist[row, E_ROLLING] if hist.shape[1] > E_ROLLING else 0.0)
     broken = 0.0
-    if extended and prm[NORMAL_MODEL] == NORMAL_HERTZ and prm[WORK_OF_ADHESION] > 0.0:
+    if extended and prm[NORMAL_MODEL] == NORMAL_JKR:
         broken = jkr_separation_work(effective_radius(r_i, r_j), prm[E_STAR], prm[WORK_OF_ADHESION])
     clear_history(hist, row)
     return released, broken

@@ -1,17 +1,12 @@
-"""Contact laws: parameters, derived constants and the pair table the kernels read.
+"""Contact models composed of roles: normal law, normal damping, tangential law, rolling resistance, cohesion.
 
-A contact law is described once here, in Python: it validates its parameters, derives the constants the
-kernel needs (damping from restitution, stiffness from contact time) and fills one row per material pair of
-a ``float64[n_mat, n_mat, NPARAM]`` table, read in the kernels through the named column indices of
-:mod:`graindem._kernels.layout`.
+A model is described once here, in Python: each role validates its parameters from its declared keys, derives
+the constants the kernels need (damping from restitution, stiffness from contact time or from the materials) and
+fills its columns of one row per material pair of a ``float64[n_mat, n_mat, NPARAM]`` table, read in the
+kernels through the named columns of :mod:`graindem._kernels.layout`. Models by name: :mod:`graindem.contact.presets`.
 """
 
-from .._kernels.layout import NPARAM
-from .hertz import HertzMindlinContact
-from .linear import LinearContact
-from .pairs import pair_table
+from .model import ContactModel, KernelFlags
+from .presets import OVERRIDABLE, PRESETS, Preset, contact_model
 
-ContactLaw = LinearContact | HertzMindlinContact
-"""Any contact law: each provides table(), collision(), advice() and parameters()."""
-
-__all__ = ["ContactLaw", "HertzMindlinContact", "LinearContact", "NPARAM", "pair_table"]
+__all__ = ["OVERRIDABLE", "PRESETS", "ContactModel", "KernelFlags", "Preset", "contact_model"]

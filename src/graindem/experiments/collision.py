@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..contact import ContactLaw
+from ..contact import ContactModel
 from ..observers import Recorder
 from ..particles import Particles
 from ..simulation import Simulation
@@ -60,7 +60,7 @@ class Collision:
     materials : material rows of sphere 1 and of sphere 2 (or of the wall)
     """
 
-    contact: ContactLaw
+    contact: ContactModel
     radius: tuple[float, float]
     mass: tuple[float, float]
     velocity: tuple[float, float]

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..contact import LinearContact
+from ..contact import ContactModel, contact_model
 from ..generate import random_fill
 from ..io import save_figure
 from ..particles import Particles
@@ -35,9 +35,9 @@ SEEDS = 4
 """Seeds of the random fill (1, 2, ...) of each case of the study."""
 
 
-def contact(mu_roll: float = 0.0) -> LinearContact:
+def contact(mu_roll: float = 0.0) -> ContactModel:
     """The contact law of discs and floor: linear, e = 0.5, k_t = 2/7 k_n, mu = 0.5, rolling resistance mu_r."""
-    return LinearContact(k_n=50.0, restitution=0.5, k_t=50.0 * 2.0 / 7.0, mu=0.5, mu_roll=mu_roll)
+    return contact_model("linear", k_n=50.0, restitution=0.5, k_t=50.0 * 2.0 / 7.0, mu=0.5, mu_roll=mu_roll)
 
 
 def lube(aspect: float) -> float:

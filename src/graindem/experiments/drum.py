@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..contact import LinearContact
+from ..contact import ContactModel, contact_model
 from ..io import atomic_write_text, save_figure, write_lammps_data
 from ..particles import Particles
 from ..simulation import Simulation
@@ -60,14 +60,15 @@ lower, 0.22-0.23 deg pooled, while the means of the same seeds under the two cod
 to 0.5 deg."""
 STEADY_FROM, TURNED = 1.0, 2.4  # [rad]: the window of steady flow that is measured
 _MEAN_MASS = DENSITY * math.pi / 6.0 * DIAMETER**3
-GAMMA_N = LinearContact(k_n=K_N, restitution=0.5).damping_coefficient(0.5 * _MEAN_MASS) / (0.5 * _MEAN_MASS)
+GAMMA_N = (contact_model("linear", k_n=K_N, restitution=0.5).damping.coefficient(K_N, 0.5 * _MEAN_MASS)
+           / (0.5 * _MEAN_MASS))
 DT = math.pi * math.sqrt(0.5 * _MEAN_MASS / K_N) / 25.0  # t_c / 25 of two mean spheres [s]
 SKIN = 0.2 * DIAMETER
 
 
-def contact_law() -> LinearContact:
+def contact_law() -> ContactModel:
     """The law of the drum (material 0 the spheres, 1 the drum)."""
-    return LinearContact(k_n=K_N, gamma_n=GAMMA_N, k_t=2.0 / 7.0 * K_N, mu=MU,
+    return contact_model("linear", k_n=K_N, gamma_n=GAMMA_N, k_t=2.0 / 7.0 * K_N, mu=MU,
                          pair_overrides=((0, 1, (("mu", MU_WALL),)),))
 
 

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..contact import LinearContact
+from ..contact import contact_model
 from ..inlet import Inlet
 from ..io import atomic_write_text, save_figure
 from ..particles import Particles
@@ -64,7 +64,7 @@ def pour(mu_roll: float, seed: int = 0, mass_rate: float = 6e-4,
     Returns the simulation and the time [s] from which the heap stayed at rest (None if it did not)."""
     walls = Walls.create([[0, 0, 0], [0, -0.03, 0]], [[0, 1, 0], [0, 1, 0]], shape=[RECTANGLE, PLANE],
                          size=[[HALF_WIDTH, 1.0], [0, 0]], edge=[[1, 0, 0], [0, 0, 0]])
-    contact = LinearContact(k_n=200.0, restitution=0.3, k_t=200.0 * 2 / 7, mu=0.5, mu_roll=mu_roll)
+    contact = contact_model("linear", k_n=200.0, restitution=0.3, k_t=200.0 * 2 / 7, mu=0.5, mu_roll=mu_roll)
     inlet = Inlet("inlet", [-3 * DIAMETER, 0.022, 0], [3 * DIAMETER, 0.03, 0], mass_rate=mass_rate,
                   distribution="uniform", mean=DIAMETER, std=0.1 * DIAMETER / math.sqrt(3.0),
                   bounds=(0.9 * DIAMETER, 1.1 * DIAMETER), density=DENSITY, every=200, dimension=2,

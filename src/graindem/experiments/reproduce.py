@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
-from ..contact import LinearContact  # noqa: E402
+from ..contact import contact_model  # noqa: E402
 from ..errors import UnphysicalContactError  # noqa: E402
 from ..io import atomic_write_json, atomic_write_text, save_figure  # noqa: E402
 from .collision import Collision, CollisionResult  # noqa: E402
@@ -68,7 +68,7 @@ class Case:
 
 
 def _collision(mass: float, setup: str, restitution: float) -> Collision:
-    contact = LinearContact(k_n=K_N, restitution=restitution)
+    contact = contact_model("linear", k_n=K_N, restitution=restitution)
     return Collision(contact, (RADIUS, RADIUS), (mass, mass), SETUPS[setup][1])
 
 

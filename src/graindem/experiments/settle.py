@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import analytic
-from ..contact import LinearContact
+from ..contact import contact_model
 from ..observers import contact_statistics
 from ..particles import Particles
 from ..simulation import Simulation
@@ -68,7 +68,7 @@ class SettleCase:
 
     def simulation(self, **kwargs) -> Simulation:
         """The benchmark's simulation (keyword arguments go to :class:`Simulation`)."""
-        contact = LinearContact(k_n=K_N, gamma_n=gamma_n(), k_t=2.0 / 7.0 * K_N, mu=MU)
+        contact = contact_model("linear", k_n=K_N, gamma_n=gamma_n(), k_t=2.0 / 7.0 * K_N, mu=MU)
         return Simulation(self.particles(), self.walls(), contact, dt=DT, gravity=(0.0, 0.0, -GRAVITY),
                           skin=SKIN, **kwargs)
 

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..contact import LinearContact
+from ..contact import ContactModel, contact_model
 from ..generate import random_fill
 from ..io import atomic_write_text, save_figure
 from ..particles import Particles
@@ -47,7 +47,7 @@ def jop(inertial: float) -> float:
     return MU_S + (MU_2 - MU_S) / (I_0 / inertial + 1.0)
 
 
-def _box_simulation(particles: Particles, length: float, contact: LinearContact, rate: float = 0.0,
+def _box_simulation(particles: Particles, length: float, contact: ContactModel, rate: float = 0.0,
                     threads: int = 1) -> Simulation:
     return Simulation(particles, None, contact, periodic=[(0.0, length)] * 3, skin=0.2 * DIAMETER, threads=threads,
                       shear_rate=rate)
@@ -65,7 +65,7 @@ def pack(n: int, phi: float, seed: int = 1) -> tuple[Particles, float]:
     scale = (start / phi) ** (1.0 / 3.0)
     centres, radii = random_fill([0.0] * 3, [length] * 3, diameters * scale, 3, seed)
     target = radii / scale
-    relax = LinearContact(k_n=K_N, restitution=0.1)
+    relax = contact_model("linear", k_n=K_N, restitution=0.1)
     while scale < 1.0:
         scale = min(1.0, scale * 1.02)
         sim = _box_simulation(Particles.create(centres, target * scale, density=DENSITY), length, relax)
@@ -80,7 +80,7 @@ def shear(particles: Particles, length: float, rate: float, strain: float, threa
     ledger's closure."""
     p = particles.copy()
     p.velocity[:, 0] = rate * (p.position[:, 1] - 0.5 * length)
-    contact = LinearContact(k_n=K_N, restitution=0.5, k_t=2.0 / 7.0 * K_N, mu=0.5)
+    contact = contact_model("linear", k_n=K_N, restitution=0.5, k_t=2.0 / 7.0 * K_N, mu=0.5)
     sim = _box_simulation(p, length, contact, rate, threads)
     start = sim.energy_ledger()["total"]
     steps = int(round(strain / rate / sim.dt))

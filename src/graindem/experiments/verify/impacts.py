@@ -114,12 +114,12 @@ def t3_restitution(out: Path, quick: bool) -> Record:
 
 
 def t9_linear_convergence(out: Path, quick: bool) -> Record:
-    from ...contact import LinearContact
+    from ...contact import contact_model
     from ..collision import Collision
 
     rec = Record("T9", "Linear spring-dashpot head-on impact (d = 5 mm glass, k_n = 3e5 N/m): accuracy and order")
     m = 2500.0 * math.pi / 6.0 * 0.005**3
-    col = Collision(LinearContact(k_n=3e5, restitution=0.9), (0.0025, 0.0025), (m, m), (1.0, -1.0))
+    col = Collision(contact_model("linear", k_n=3e5, restitution=0.9), (0.0025, 0.0025), (m, m), (1.0, -1.0))
     impact = col.impact()
     offsets = [0.0, 0.5] if quick else list(np.linspace(0.0, 1.0, 8, endpoint=False))
     errors = {}
