@@ -4,7 +4,7 @@ Each role is chosen per material pair by its model id in the table (:mod:`graind
 that always goes the same way), and the roles are evaluated in a fixed order (:mod:`graindem.contact.role`):
 
 * normal law: the linear spring k_n h; Hertz, K h^(3/2) with K = 4/3 E* sqrt(R*); JKR (Hertz with adhesion of the
-  contact area);
+  contact area); Luding's elasto-plastic adhesive law (:mod:`graindem._kernels.luding`);
 * cohesion: the linear cohesion c pi a^2 (:mod:`graindem._kernels.adhesion`);
 * damping: viscous, c_n = gamma_n m_eff + 2 zeta sqrt(k_n m_eff), or Tsuji's, c_n = alpha sqrt(m_eff S_n) with
   S_n = 2 E* a;
@@ -78,6 +78,7 @@ from .layout import (
     NORMAL,
     NORMAL_JKR,
     NORMAL_LINEAR,
+    NORMAL_LUDING,
     NORMAL_MODEL,
     ROLL_SPRING,
     TANGENTIAL_MINDLIN,
@@ -87,6 +88,7 @@ from .layout import (
     XI,
     ZETA_N,
 )
+from .luding import luding_normal
 from .vec3 import add, axpy, dot, scale
 
 
@@ -325,6 +327,9 @@ def nonlinear_normal(h, h_mid, h_a, h_b, event, r_i, r_j, prm, was_active, holds
     Hertz, a_2 = 1 for JKR), the two that the Mindlin stiffness reads (k_t = 8 G* a_1 a_2), the shift of the
     normal force for the Coulomb limit [N], the energy lost to plastic deformation in this step [J]).
     """
+    if prm[NORMAL_MODEL] == NORMAL_LUDING:
+        spring_mid, spring, stored, cap_shift, lost = luding_normal(h, h_mid, prm, was_active, hist, row)
+        return spring_mid, spring, stored, 1.0, 1.0, 1.0, 1.0, cap_shift, lost
     r_eff = effective_radius(r_i, r_j)
     if prm[NORMAL_MODEL] == NORMAL_JKR:
         # the elastic-adhesive force at the middle of the active part, and the damping and tangential

@@ -18,6 +18,7 @@ from ..keys import Key, suggest, validate_table
 from ..materials import Material
 from .cohesion import LinearCohesion
 from .damping import TsujiDamping, ViscousDamping
+from .luding import LudingSpring
 from .model import ContactModel
 from .normal import HertzSpring, LinearSpring
 from .rolling import RollingResistance
@@ -100,6 +101,8 @@ PRESETS: dict[str, Preset] = {p.name: p for p in (
            prepare=_linear_stiffness),
     Preset("hertz_mindlin", "Hertz-Mindlin from the materials' elastic constants, Tsuji damping, JKR adhesion",
            HertzSpring, TsujiDamping, MindlinTangential),
+    Preset("luding", "Luding's elasto-plastic adhesive spring, viscous damping", LudingSpring, ViscousDamping,
+           LinearTangential),
 )}
 """Every contact model by its name in ``[contact] model``."""
 

@@ -15,6 +15,7 @@ from .adhesion import t14_linear_cohesion, t15_jkr
 from .checks import Bound, Record
 from .impacts import t1_two_spheres, t2_sphere_plane, t3_restitution, t9_linear_convergence
 from .ledger import t11_energy_ledger
+from .luding import t24_luding
 from .oblique import t4_oblique, t5_tangential_speed, t6_spin, t7_spinning_pair, t8_unequal_pair
 from .rolling import t10_rolling, t12_rolling_resistance, t19_rolling_models
 from .walls import t13_conveyor, t16_rotating_walls, t18_plates
@@ -38,6 +39,7 @@ TESTS: dict[str, Callable[..., Record]] = dict(sorted({
     "T16": t16_rotating_walls,
     "T18": t18_plates,
     "T19": t19_rolling_models,
+    "T24": t24_luding,
     **bulk.TESTS,
 }.items(), key=lambda item: int(item[0][1:])))
 
