@@ -20,6 +20,7 @@ reproduce: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/ruff check src tests
+	$(BIN)/mypy
 	$(BIN)/python -m pytest -q
 	$(BIN)/graindem verify --quick --out build/verify
 
@@ -28,6 +29,7 @@ verify: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests
+	$(BIN)/mypy
 
 clean:
-	rm -rf $(VENV) results build .pytest_cache
+	rm -rf $(VENV) results build .pytest_cache .mypy_cache

@@ -276,7 +276,7 @@ def _hertz_dimensionless(alpha: float, no_tension: bool, require_end: bool = Tru
         x = max(y[0], 0.0)
         return x**1.25 + a * y[1] if no_tension else y[0]
 
-    end.terminal, end.direction = True, -1
+    end.terminal, end.direction = True, -1  # type: ignore[attr-defined]  # solve_ivp reads them off the event
     y0 = [1e-9, 1.0]  # start just after first touch: xi^(1/4) is singular at 0, xi = t there
     # None when the overlap creeps back without ending the contact (heavy damping, tension allowed): e = 0
     sol = solve_ivp(rhs, (1e-9, 200.0), y0, method="DOP853", events=end, rtol=1e-12, atol=1e-14, dense_output=True)
@@ -415,8 +415,8 @@ class HertzImpact:
 
     def elastic_force(self, h: ArrayLike) -> NDArray:
         """K h^(3/2) for h > 0 [N]."""
-        h = np.clip(np.asarray(h, dtype=float), 0.0, None)
-        return self.stiffness * h**1.5
+        h_clipped = np.clip(np.asarray(h, dtype=float), 0.0, None)
+        return self.stiffness * h_clipped**1.5
 
 
 # ------------------------------------------------------------------------------------------------ adhesion

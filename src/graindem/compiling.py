@@ -31,6 +31,8 @@ from ._kernels import UNWRITABLE_CACHE
 
 log = logging.getLogger("graindem.compile")
 
+_numba_config: Any = numba.config  # Numba sets its settings at run time (from the environment): unseen by mypy
+
 COMPILE_SECONDS = {
     "pair_forces_serial": 6.8, "wall_forces_serial": 6.4, "find_pairs_serial": 5.2, "pair_forces": 13.7,
     "wall_forces": 13.0, "find_pairs": 10.8, "active_rows": 2.4, "total_forces": 1.9, "carry_rows": 1.8,
@@ -80,10 +82,10 @@ class _Reporter(event.Listener):
         self.started = self.last_end = time.perf_counter()
         self.done = 0
         self.terminal = sys.stderr.isatty()
-        cpu = numba.config.CPU_NAME or _host_cpu()
+        cpu = _numba_config.CPU_NAME or _host_cpu()
         if UNWRITABLE_CACHE is None:
             log.info("compiling graindem's kernels for this CPU (%s), once: about %.0f s%s; cached in %s",
-                     cpu, about, how, numba.config.CACHE_DIR)
+                     cpu, about, how, _numba_config.CACHE_DIR)
         else:
             log.warning("compiling graindem's kernels for this CPU (%s), about %.0f s, for this run only: the cache "
                         "%s cannot be written (set NUMBA_CACHE_DIR or XDG_CACHE_HOME to a writable folder to keep "

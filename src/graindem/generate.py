@@ -53,6 +53,8 @@ def random_diameters(distribution: str, mean: float, std: float, bounds: tuple[f
                 return drawn[:count]
             block = 2 * (count - drawn.size) + 64
         else:
+            if volume is None:
+                raise TypeError("random_diameters() needs count or volume")
             filled = np.cumsum(_solid(drawn, dimension))
             if filled.size and filled[-1] >= volume:
                 return drawn[:int(np.searchsorted(filled, volume)) + 1]

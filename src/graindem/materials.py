@@ -51,13 +51,29 @@ class Material:
         """G = E / (2 (1 + nu)) [Pa] (inf for a rigid material)."""
         if self.rigid:
             return math.inf
-        return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
+        youngs_modulus, poisson_ratio = self._elastic()
+        return youngs_modulus / (2.0 * (1.0 + poisson_ratio))
+
+    def _elastic(self) -> tuple[float, float]:
+        """(E, nu) of a material that deforms; refused where either was not given (the Hertz-Mindlin law checks
+        its materials first, so this is the message for a direct call with an incomplete material)."""
+        if self.youngs_modulus is None or self.poisson_ratio is None:
+            missing = "youngs_modulus" if self.youngs_modulus is None else "poisson_ratio"
+            raise InputError(f"is needed for the elastic properties of material {self.name!r} (or rigid = true)",
+                             key=f"material[{self.name}].{missing}")
+        return self.youngs_modulus, self.poisson_ratio
 
     def _compliance(self) -> float:
-        return 0.0 if self.rigid else (1.0 - self.poisson_ratio**2) / self.youngs_modulus
+        if self.rigid:
+            return 0.0
+        youngs_modulus, poisson_ratio = self._elastic()
+        return (1.0 - poisson_ratio**2) / youngs_modulus
 
     def _shear_compliance(self) -> float:
-        return 0.0 if self.rigid else (2.0 - self.poisson_ratio) / self.shear_modulus
+        if self.rigid:
+            return 0.0
+        _, poisson_ratio = self._elastic()
+        return (2.0 - poisson_ratio) / self.shear_modulus
 
 
 def effective_youngs_modulus(a: Material, b: Material) -> float:

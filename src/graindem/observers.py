@@ -48,15 +48,16 @@ class Observer:
         self.interval = interval
         self._last_slot = -1
 
-    def _slot(self, time: float, dt: float) -> int:
-        """The multiple of ``interval`` that the time ``time`` [s] has passed, with a tolerance of a millionth
-        of a step dt [s] for rounding in t = n dt."""
-        return math.floor((time + 1e-6 * dt) / self.interval)
+    @staticmethod
+    def _slot(interval: float, time: float, dt: float) -> int:
+        """The multiple of ``interval`` [s] that the time ``time`` [s] has passed, with a tolerance of a
+        millionth of a step dt [s] for rounding in t = n dt."""
+        return math.floor((time + 1e-6 * dt) / interval)
 
     def due(self, sim) -> bool:
         if self.interval is None:
             return sim.step_count % self.every == 0
-        slot = self._slot(sim.time, sim.dt)
+        slot = self._slot(self.interval, sim.time, sim.dt)
         if slot > self._last_slot:
             self._last_slot = slot
             return True
@@ -67,7 +68,7 @@ class Observer:
         A subclass that overrides :meth:`due` and reads contacts overrides this too."""
         if self.interval is None:
             return (sim.step_count + 1) % self.every == 0
-        return self._slot((sim.step_count + 1) * sim.dt, sim.dt) > self._last_slot
+        return self._slot(self.interval, (sim.step_count + 1) * sim.dt, sim.dt) > self._last_slot
 
     def maybe_fire(self, sim) -> None:
         if self.due(sim):

@@ -118,15 +118,15 @@ class Particles:
         pos = np.array(position, dtype=np.float64).reshape(-1, 3)
         n = pos.shape[0]
         r = _scalars(radius, n, "radius")
-        if (mass is None) == (density is None):
-            raise InputError("give exactly one of mass [kg] or density [kg/m^3]", key="mass")
-        if mass is not None:
+        if mass is not None and density is None:
             m = _scalars(mass, n, "mass")
-        else:
+        elif density is not None and mass is None:
             rho = _scalars(density, n, "density")
             if np.any(rho <= 0.0):
                 raise InputError("must be > 0", key="density")
             m = rho * (4.0 / 3.0) * math.pi * r**3
+        else:
+            raise InputError("give exactly one of mass [kg] or density [kg/m^3]", key="mass")
         flags = np.where(np.broadcast_to(np.asarray(fixed, dtype=bool), (n,)), FIXED, np.uint8(0))
         return cls(
             position=pos,

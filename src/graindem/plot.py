@@ -9,6 +9,7 @@ the largest overlap over radius against time.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -35,7 +36,8 @@ def read_series(path: str | Path) -> np.ndarray:
         lines = [line for line in f if not line.startswith("#")]
     names = lines[0].strip().split(",")
     values = np.loadtxt(lines[1:], delimiter=",", ndmin=2) if len(lines) > 1 else np.zeros((0, len(names)))
-    return np.rec.fromarrays(values.T, names=names)
+    # formats=None is the default (each field's type from its column); saying it picks numpy's typed overload
+    return np.rec.fromarrays(values.T, formats=None, names=names)
 
 
 def plot_run(directory: str | Path) -> list[Path]:
@@ -44,7 +46,8 @@ def plot_run(directory: str | Path) -> list[Path]:
     d = read_series(directory / "thermo.csv")
     t = d["time"]
     fig, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
-    dissipated = sum(d[name] for name in d.dtype.names if name.startswith("dissipated_"))
+    parts: list[Any] = [d[name] for name in d.dtype.names or () if name.startswith("dissipated_")]
+    dissipated = sum(parts)
     curves = {"kinetic": d["kinetic"], "rotational": d["rotational"], "elastic": d["elastic"],
               "potential - initial": d["potential"] - d["potential"][0], "dissipated": dissipated,
               "total - initial potential": d["total"] - d["potential"][0]}

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
+from typing import Any
 
 from .errors import InputError
 
@@ -87,14 +88,15 @@ def missing() -> list[str]:
 
     from ._kernels import PORTABLE
 
+    config: Any = numba.config  # Numba sets its settings at run time (from the environment): unseen by mypy
     wanted = portable_environment()
     gaps = [f"{name}={wanted[name]}" for name in ("NPY_DISABLE_CPU_FEATURES", "GLIBC_TUNABLES",
                                                    "NUMBA_DISABLE_INTEL_SVML")
             if os.environ.get(name) != wanted[name]]
     if not PORTABLE:
         gaps.insert(0, f"{PORTABLE_FLAG}=1 (graindem's kernels were imported without it)")
-    if numba.config.CPU_NAME != GENERIC_CPU or numba.config.CPU_FEATURES:
-        gaps.insert(0, f"NUMBA_CPU_NAME={GENERIC_CPU} (Numba compiles for {numba.config.CPU_NAME or 'the host'})")
+    if config.CPU_NAME != GENERIC_CPU or config.CPU_FEATURES:
+        gaps.insert(0, f"NUMBA_CPU_NAME={GENERIC_CPU} (Numba compiles for {config.CPU_NAME or 'the host'})")
     return gaps
 
 

@@ -62,6 +62,8 @@ def run_scenario(scenario: Scenario | None, out_dir: str | Path, *, allow_unphys
         # the checkpoint first: a refused one leaves no output directory behind
         text, state = read_checkpoint(restart)
         scenario = parse_scenario(json.loads(text))
+    if scenario is None:
+        raise TypeError("run_scenario() needs a scenario or a checkpoint to restart from")
     out = prepare_output_dir(out_dir)
     sim = scenario.build(allow_unphysical=allow_unphysical)
     if state is not None:

@@ -26,11 +26,13 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 import numba
 
 from ._kernels import UNWRITABLE_CACHE
+
+_numba_config: Any = numba.config  # Numba sets its settings at run time (from the environment): unseen by mypy
 
 JOBS = ("pairs", "walls")
 """The two jobs of a kind: the pair loop with the cell list, the wall loop."""
@@ -60,17 +62,17 @@ def _mark(kind: Kind, job: str) -> Path:
     """The file that says this job of this kind has been compiled for this CPU into the current cache."""
     import llvmlite.binding as llvm
 
-    cpu = numba.config.CPU_NAME or llvm.get_host_cpu_name()
-    features = numba.config.CPU_FEATURES or llvm.get_host_cpu_features().flatten()
+    cpu = _numba_config.CPU_NAME or llvm.get_host_cpu_name()
+    features = _numba_config.CPU_FEATURES or llvm.get_host_cpu_features().flatten()
     # the number of threads selects compiled versions only by being one or more
     versions = (kind.extended, kind.ledger, kind.parallel, kind.threads > 1)
     tag = hashlib.sha256(f"{cpu} {features} {versions} {job}".encode()).hexdigest()[:16]
-    return Path(numba.config.CACHE_DIR) / "warm" / f"{job}-{tag}"
+    return Path(_numba_config.CACHE_DIR) / "warm" / f"{job}-{tag}"
 
 
 def cache_dir() -> str:
     """The directory of the kernel cache this process uses."""
-    return str(numba.config.CACHE_DIR)
+    return str(_numba_config.CACHE_DIR)
 
 
 def missing(kinds: Iterable[Kind]) -> list[tuple[Kind, str]]:
@@ -82,7 +84,7 @@ def run_job(kind: Kind, job: str) -> None:
     """Compile one job of ``kind`` in this process: a few steps of a small run that calls its kernels."""
     import numpy as np
 
-    from .contact import HertzMindlinContact, LinearContact
+    from .contact import ContactLaw, HertzMindlinContact, LinearContact
     from .materials import Material
     from .particles import Particles
     from .simulation import Simulation
@@ -96,6 +98,7 @@ def run_job(kind: Kind, job: str) -> None:
     else:  # a sphere just above a floor, within skin of it
         particles = Particles.create([(0.0, 0.0, 1.05 * radius)], radius, density=2500.0)
         walls = Walls.create([(0.0, 0.0, 0.0)], [(0.0, 0.0, 1.0)])
+    contact: ContactLaw
     if kind.extended:
         contact = HertzMindlinContact((Material("glass", 2500.0, 1e7, 0.3),), restitution=0.5, mu=0.3)
     else:
@@ -125,7 +128,7 @@ def warm(kinds: Iterable[Kind], jobs: int, report: Callable[[str], None] | None 
             kind, job = todo.pop(0)
             command = [sys.executable, "-m", "graindem.warmup", "--job", job, *_flags(kind)]
             # (two threads compile what any number more would: the versions differ by one or several)
-            output = tempfile.TemporaryFile("w+")
+            output: IO[str] = tempfile.TemporaryFile("w+")
             process = subprocess.Popen(command, env=env, stdout=output, stderr=subprocess.STDOUT, text=True)
             running.append((process, output, kind, job, time.perf_counter()))
         for entry in list(running):

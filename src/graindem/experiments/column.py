@@ -50,13 +50,13 @@ def settled_column(width: float, height: float, seed: int = 1, mu_roll: float = 
     """Discs filled at random into [0, width] x [0, 1.4 height] and settled between two walls."""
     rng = np.random.default_rng(seed)
     area = 0.55 * width * 1.4 * height
-    diameters = []
+    diameters: list[float] = []
     while sum(math.pi / 4 * d**2 for d in diameters) < area:
         diameters.append(rng.uniform(0.8, 1.2) * DIAMETER)
     centres, radii = random_fill([0.0, 0.0, 0.0], [width, 1.4 * height, 0.0], np.array(diameters), 2, seed,
                                  partial=True)
     particles = Particles.create(centres, radii, density=DENSITY)
-    walls = Walls.create([[0, 0, 0], [0, 0, 0], [width, 0, 0]], [[0, 1, 0], [1, 0, 0], [-1, 0, 0]])
+    walls = Walls.create([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [width, 0.0, 0.0]], [[0, 1, 0], [1, 0, 0], [-1, 0, 0]])
     sim = Simulation(particles, walls, contact(mu_roll), gravity=GRAVITY, dimension=2, skin=0.2 * DIAMETER)
     for _ in range(100):
         sim.run(2000)

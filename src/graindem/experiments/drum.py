@@ -117,8 +117,8 @@ def surface_angle(position: np.ndarray, radius: np.ndarray) -> float:
     edges = np.arange(-0.6 * DRUM_RADIUS, 0.6 * DRUM_RADIUS + 1e-12, DIAMETER)
     points = [(0.5 * (a + b), np.sort(top[(x >= a) & (x < b)])[-3:].mean())
               for a, b in zip(edges[:-1], edges[1:], strict=True) if np.count_nonzero((x >= a) & (x < b)) >= 3]
-    points = np.array(points)
-    return math.degrees(math.atan(np.polyfit(points[:, 0], points[:, 1], 1)[0]))
+    xy = np.array(points)
+    return math.degrees(math.atan(np.polyfit(xy[:, 0], xy[:, 1], 1)[0]))
 
 
 def bed_spin(position: np.ndarray, velocity: np.ndarray) -> float:
@@ -185,7 +185,13 @@ def lammps_turn(bed: Particles, froude: float, lmp: str, samples: int = 40) -> d
 
 def _turn(bed: Particles, froude: float, code: str, seed: int) -> dict:
     """One run of the study: graindem (on one thread) or LAMMPS turning ``bed`` at ``froude``."""
-    row = turn(bed, froude, threads=1) if code == "graindem" else lammps_turn(bed, froude, find_lammps())
+    if code == "graindem":
+        row = turn(bed, froude, threads=1)
+    else:
+        lmp = find_lammps()
+        if lmp is None:
+            raise RuntimeError("LAMMPS (lmp or lmp_serial) is not on PATH")
+        row = lammps_turn(bed, froude, lmp)
     return {**row, "code": code, "seed": seed}
 
 

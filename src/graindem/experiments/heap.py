@@ -62,8 +62,8 @@ def pour(mu_roll: float, seed: int = 0, mass_rate: float = 6e-4,
     """Pour at ``mass_rate`` [kg/s] for ``pour_time`` [s] with the inlet's random draws from ``seed``, then run
     until the heap is at rest (module docstring) or MAX_TIME [s]; free discs (``mu_roll = 0``) for FREE_AFTER.
     Returns the simulation and the time [s] from which the heap stayed at rest (None if it did not)."""
-    walls = Walls.create([[0, 0, 0], [0, -0.03, 0]], [[0, 1, 0], [0, 1, 0]], shape=[RECTANGLE, PLANE],
-                         size=[[HALF_WIDTH, 1.0], [0, 0]], edge=[[1, 0, 0], [0, 0, 0]])
+    walls = Walls.create([[0.0, 0.0, 0.0], [0.0, -0.03, 0.0]], [[0, 1, 0], [0, 1, 0]], shape=[RECTANGLE, PLANE],
+                         size=[[HALF_WIDTH, 1.0], [0.0, 0.0]], edge=[[1, 0, 0], [0, 0, 0]])
     contact = LinearContact(k_n=200.0, restitution=0.3, k_t=200.0 * 2 / 7, mu=0.5, mu_roll=mu_roll)
     inlet = Inlet("inlet", [-3 * DIAMETER, 0.022, 0], [3 * DIAMETER, 0.03, 0], mass_rate=mass_rate,
                   distribution="uniform", mean=DIAMETER, std=0.1 * DIAMETER / math.sqrt(3.0),

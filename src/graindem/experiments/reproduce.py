@@ -185,7 +185,7 @@ def time_step_study(restitution: float, quick: bool) -> dict:
     offsets = [0.0, 0.5] if quick else [0.0, 0.25, 0.5, 0.75]
     study: dict = {"N": ns, "offsets": offsets, "exact": exact, "integrators": {}}
     for label, (integrator, timing) in STUDY_INTEGRATORS.items():
-        errors = {q: [] for q in exact}
+        errors: dict[str, list[float]] = {q: [] for q in exact}
         for n in ns:
             dt = impact.contact_time / n
             worst = dict.fromkeys(exact, 0.0)
@@ -378,10 +378,10 @@ def _report_text(cases, figures, pass_through, study, study_png, restitution) ->
     ]
     n50 = study["N"].index(50)
     for label, data in study["integrators"].items():
-        o, e = data["order"], data["errors"]
+        o, err = data["order"], data["errors"]
         lines.append(
             f"| {label} | {o['restitution']:.2f} | {o['contact_time']:.2f} | {o['peak_damping_force']:.2f} | "
-            f"{e['restitution'][n50]:.2e} | {e['contact_time'][n50]:.2e} |"
+            f"{err['restitution'][n50]:.2e} | {err['contact_time'][n50]:.2e} |"
         )
     lines += [
         "",

@@ -20,6 +20,7 @@ import re
 import zipfile
 import zlib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -52,7 +53,10 @@ def checkpoint_name(step: int) -> str:
 def write_checkpoint(path: str | Path, state: dict[str, np.ndarray], scenario_text: str) -> None:
     """Write ``state`` (from :meth:`Simulation.state`) and the scenario text atomically to ``path``."""
     with replacing(path) as tmp, open(tmp, "wb") as f:
-        np.savez(f, format=np.array(FORMAT), scenario=np.array(scenario_text), **state)
+        # Any: to numpy's stubs a **dict of arrays might fill savez's keyword allow_pickle (bool); the members
+        # are named like "particles.position", none of them so
+        members: dict[str, Any] = state
+        np.savez(f, format=np.array(FORMAT), scenario=np.array(scenario_text), **members)
         f.flush()
         os.fsync(f.fileno())
 

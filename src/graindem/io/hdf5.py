@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import h5py
 import numpy as np
@@ -63,12 +64,13 @@ class Hdf5Series:
         """Append one frame (every field of ``fields``) and flush. More particles than before (an inlet)
         widen the datasets; ``static`` then gives the whole of each static dataset anew."""
         t = self.frames
-        for name, value in (static or {}).items():
+        for name, whole in (static or {}).items():
             ds = self._static[name]
-            if len(value) != ds.shape[0]:
-                ds.resize(len(value), axis=0)
-                ds[...] = value
+            if len(whole) != ds.shape[0]:
+                ds.resize(len(whole), axis=0)
+                ds[...] = whole
                 ds.flush()
+        value: Any  # the step, the time (scalars), then each field's array
         for name, value in (("step", step), ("time", time), *values.items()):
             ds = self._series[name]
             ds.resize(t + 1, axis=0)

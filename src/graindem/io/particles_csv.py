@@ -11,7 +11,9 @@ import csv
 import gzip
 import io
 import math
+from collections.abc import Callable
 from pathlib import Path
+from typing import IO
 
 import numpy as np
 
@@ -25,7 +27,9 @@ def read_particles_csv(path: str | Path) -> tuple[np.ndarray, Particles]:
     """(ids (n,) int64, particles) from a CSV file with the columns of :data:`COLUMNS` (any order; more
     columns are ignored). Particles come in the file's order."""
     path = Path(path)
-    opener = gzip.open if path.suffix == ".gz" else open
+    opener: Callable[..., IO[str]] = open
+    if path.suffix == ".gz":
+        opener = gzip.open
     try:
         with opener(path, "rt", encoding="utf-8", newline="") as f:
             text = f.read()
