@@ -303,12 +303,12 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
     sim_table = tables["simulation"]
     from_file = None
     if sim_table["particles_file"] is not None:
-        path = Path(sim_table["particles_file"])
-        if not path.is_absolute() and source is not None:
-            path = source.parent / path
-        sim_table["particles_file"] = str(path.resolve())
-        data = {**data, "simulation": {**data["simulation"], "particles_file": str(path.resolve())}}
-        from_file = read_particles_file(path)
+        file = Path(sim_table["particles_file"])
+        if not file.is_absolute() and source is not None:
+            file = source.parent / file
+        sim_table["particles_file"] = str(file.resolve())
+        data = {**data, "simulation": {**data["simulation"], "particles_file": str(file.resolve())}}
+        from_file = read_particles_file(file)
         if sim_table["particles_material"] is not None:
             from_file.material[:] = _material_index(names, sim_table["particles_material"],
                                                     "simulation.particles_material")

@@ -59,10 +59,10 @@ class ViscousDamping(Role):
             raise InputError("give exactly one of restitution (e in (0, 1]) or gamma_n [1/s]",
                              key="contact.restitution")
 
-    def with_overrides(self, values: dict[str, object]) -> Role:
+    def with_overrides(self, values: dict[str, object]) -> ViscousDamping:
         # a pair's restitution replaces gamma_n for that pair
         if "restitution" in values:
-            return ViscousDamping(restitution=values["restitution"], no_tension=self.no_tension)  # type: ignore[arg-type]
+            return ViscousDamping(restitution=float(values["restitution"]), no_tension=self.no_tension)  # type: ignore[arg-type]
         return self
 
     @property

@@ -56,7 +56,7 @@ class LudingImpact:
         def stopped(t, y):
             return y[1]
 
-        stopped.terminal, stopped.direction = True, -1
+        stopped.terminal, stopped.direction = True, -1  # type: ignore[attr-defined]  # solve_ivp reads them
         scale = math.sqrt(m / self.k1)
         load = solve_ivp(lambda t, y: (y[1], -force(self.k1 * y[0], y[1]) / m), (0.0, 100.0 * scale),
                          (0.0, self.v0), events=stopped, rtol=1e-11, atol=1e-14 * self.v0 * scale)
@@ -69,7 +69,7 @@ class LudingImpact:
         def apart(t, y):
             return y[0]
 
-        apart.terminal, apart.direction = True, -1
+        apart.terminal, apart.direction = True, -1  # type: ignore[attr-defined]  # solve_ivp reads them
         unload = solve_ivp(lambda t, y: (y[1], -force(elastic(y[0]), y[1]) / m), (0.0, 1000.0 * scale),
                            (delta_max, 0.0), events=apart, rtol=1e-11, atol=1e-14 * self.v0 * scale,
                            max_step=0.05 * scale)

@@ -115,6 +115,8 @@ class HertzSpring(Role):
         """Rayleigh time [s] of a sphere of this radius [m] and density [kg/m^3] (its own: its material may have
         none) of material ``pair.a``."""
         m = pair.materials[pair.a]
+        if m.poisson_ratio is None:  # rigid: no Rayleigh wave
+            return math.nan
         return analytic.rayleigh_time(radius, density, m.shear_modulus, m.poisson_ratio)
 
     def advice(self, m_eff: float, r_eff: float, v0: float, target: float, pair: Pair) -> str:

@@ -21,6 +21,7 @@ from .damping import TsujiDamping, ViscousDamping
 from .luding import LudingSpring
 from .model import ContactModel
 from .normal import HertzSpring, LinearSpring
+from .role import Role
 from .rolling import RollingResistance
 from .tangential import LinearTangential, MindlinTangential
 
@@ -58,9 +59,9 @@ class Preset:
 
     name: str
     doc: str
-    normal: type
-    damping: type
-    tangential: type
+    normal: type[Role]
+    damping: type[Role]
+    tangential: type[Role]
     extra: dict[str, Key] = field(default_factory=dict)
     prepare: Callable[[dict[str, Any], Callable[[], float] | None], dict[str, Any]] | None = None
 
@@ -85,7 +86,7 @@ class Preset:
             values = self.prepare(values, reference_mass)
         no_tension = bool(values["no_tension"])
 
-        def role(kind: type, **extra: Any) -> Any:
+        def role(kind: type[Role], **extra: Any) -> Any:
             return kind(**{k: values[k] for k in kind.KEYS}, **extra)
 
         return ContactModel(self.name, role(self.normal), role(self.damping, no_tension=no_tension),

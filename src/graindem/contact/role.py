@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Self
 
 import numpy as np
 from numpy.typing import NDArray
@@ -78,7 +78,7 @@ class Role:
         """Write this role's columns of the table row of ``pair``."""
         raise NotImplementedError
 
-    def with_overrides(self, values: dict[str, object]) -> Role:
+    def with_overrides(self, values: dict[str, object]) -> Self:
         """This role with the pair's overrides of its own keys (:data:`OVERRIDES`) applied."""
         own = {k: v for k, v in values.items() if k in self.OVERRIDES}
         return dataclasses.replace(self, **own) if own else self

@@ -43,8 +43,9 @@ ADHESION_RADIUS = 1e-3
 """Radius of the spheres of T14 and T15 [m]."""
 
 
-def _force_curve(recd: Recorder) -> tuple[np.ndarray, np.ndarray]:
-    """(overlap [m], elastic force [N]) of the one contact in each recorded step it holds."""
+def _force_curve(recd: Recorder) -> np.ndarray:
+    """The overlap [m] and the elastic force [N] (the two rows) of the one contact in each recorded step it
+    holds."""
     rows = [(c["overlap"][0], c["fn_elastic"][0]) for c in recd.contacts if len(c["overlap"])]
     return np.array(rows).reshape(-1, 2).T
 

@@ -27,7 +27,7 @@ def _settling_box(steps_per_contact: float, n_side: int, law: str):
     pos[:, 2] += 2 * r
     vel = rng.normal(0.0, 0.05, lattice.shape)
     side = n_side * spacing
-    walls = [{"point": p, "normal": n} for p, n in (([0, 0, 0], [0, 0, 1]), ([0, 0, 0], [1, 0, 0]),
+    walls: list[dict] = [{"point": p, "normal": n} for p, n in (([0, 0, 0], [0, 0, 1]), ([0, 0, 0], [1, 0, 0]),
                                                      ([side, 0, 0], [-1, 0, 0]), ([0, 0, 0], [0, 1, 0]),
                                                      ([0, side, 0], [0, -1, 0]))]
     particles = [{"position": list(x), "velocity": list(v), "radius": r} for x, v in zip(pos, vel, strict=True)]

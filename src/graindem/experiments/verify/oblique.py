@@ -71,12 +71,12 @@ def t4_oblique(out: Path, quick: bool) -> Record:
                  "frequency ratio. The oblique tests use no_tension, so that friction acts on the compressive "
                  "normal force only, as rigid-body theory assumes.")
     a = np.array(rows)
-    th = np.radians(np.linspace(1, 89, 200))
-    vt_t, vn_t = speed * np.sin(th), speed * np.cos(th)
+    incident = np.radians(np.linspace(1, 89, 200))
+    vt_t, vn_t = speed * np.sin(incident), speed * np.cos(incident)
     vc_theory = np.where(vt_t > 3.5 * mu * (1 + e) * vn_t, vt_t - 3.5 * mu * (1 + e) * vn_t, 0.0)
     rec.figure = "T4.png"
     _plot(out / rec.figure, rec.title, "incident angle [deg]", "rebound angle of the contact point [deg]",
-          [(np.degrees(th), np.degrees(np.arctan2(vc_theory, e * vn_t)), "rigid body, sliding or rolling")],
+          [(np.degrees(incident), np.degrees(np.arctan2(vc_theory, e * vn_t)), "rigid body, sliding or rolling")],
           [(a[:, 0], np.degrees(np.arctan2(a[:, 5], a[:, 6])), "graindem, Hertz-Mindlin")])
     return rec
 

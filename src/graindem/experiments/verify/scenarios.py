@@ -6,6 +6,8 @@ floor, a sphere dropped onto it, and the ledger's total at the start of a scenar
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
 from ...observers import Recorder
 from ...scenario import parse_scenario
@@ -25,12 +27,12 @@ MATERIALS = {
 }
 
 
-def _material(name: str) -> dict:
+def _material(name: str) -> dict[str, Any]:
     e, nu, rho = MATERIALS[name]
     return {"name": name, "youngs_modulus": e, "poisson_ratio": nu, "density": rho}
 
 
-def _scenario(particles: list[dict], *, walls: list[dict] = (), materials: list[dict] = (), contact: dict,
+def _scenario(particles: list[dict], *, walls: Sequence[dict] = (), materials: Sequence[dict] = (), contact: dict,
               duration: float, gravity=(0.0, 0.0, 0.0), dimension: int = 3, dt="auto") -> dict:
     return {
         "simulation": {"dimension": dimension, "dt": dt, "duration": duration, "gravity": list(gravity)},
@@ -53,7 +55,7 @@ def _hertz(e: float, mu: float = 0.0, no_tension: bool = False) -> dict:
     return {"model": "hertz_mindlin", "restitution": e, "mu": mu, "no_tension": no_tension}
 
 
-RIGID = {"name": "rigid wall", "rigid": True}
+RIGID: dict[str, Any] = {"name": "rigid wall", "rigid": True}
 FLOOR = {"point": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0], "material": "rigid wall"}
 PLAIN_FLOOR = {"point": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}  # for laws without materials
 

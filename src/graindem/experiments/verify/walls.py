@@ -171,7 +171,7 @@ def t18_plates(out: Path, quick: bool) -> Record:
                             (10.0 + 7.0 * v0**2 / (g * (r - sag))) / 17.0, 0.01))
     # resting: on a disc (radius 3 r, centre below the sphere's), on a rectangle; a sphere beside the disc
     # (its centre 1.2 r beyond the rim) does not touch it and falls past
-    plates = [{"kind": "disc", "point": [0, 0, 0], "normal": [0, 0, 1], "radius": 3 * r},
+    plates: list[dict] = [{"kind": "disc", "point": [0, 0, 0], "normal": [0, 0, 1], "radius": 3 * r},
               {"kind": "rectangle", "point": [0.1, 0, 0], "normal": [0, 0, 1], "edge": [1, 1, 0],
                "half_widths": [2 * r, 2 * r, 0]}]
     data = _scenario([{"position": [r, 0, r], "radius": r, "density": rho},
