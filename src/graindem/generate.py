@@ -11,6 +11,7 @@ All lengths in metres.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -36,13 +37,21 @@ def lattice(box_min, box_max, spacing: float, radius: float, dimension: int = 3)
     return grid.reshape(-1, 3)
 
 
-def random_diameters(distribution: str, mean: float, std: float, bounds: tuple[float, float],
-                     rng: np.random.Generator, *, volume: float | None = None, count: int | None = None,
-                     dimension: int = 3) -> NDArray[np.float64]:
-    """Diameters [m] drawn from ``distribution`` (by diameter: uniform on ``bounds``; normal or log-normal
-    with this ``mean`` and standard deviation ``std``, redrawn outside ``bounds``): ``count`` of them, or
-    as many as make a solid volume (area in 2D) of ``volume`` [m^3 or m^2]."""
-    lo, hi = bounds
+class Diameters(NamedTuple):
+    """A distribution of diameters [m]: by diameter, uniform on ``bounds``, or normal or log-normal with this
+    ``mean`` and standard deviation ``std``, redrawn outside ``bounds`` (smallest, largest)."""
+
+    distribution: str
+    mean: float
+    std: float
+    bounds: tuple[float, float]
+
+
+def random_diameters(diameters: Diameters, rng: np.random.Generator, *, volume: float | None = None,
+                     count: int | None = None, dimension: int = 3) -> NDArray[np.float64]:
+    """Diameters [m] drawn from ``diameters``: ``count`` of them, or as many as make a solid volume (area in 2D)
+    of ``volume`` [m^3 or m^2]."""
+    distribution, mean, std, (lo, hi) = diameters
     if distribution == "lognormal":
         sigma = math.sqrt(math.log(1.0 + (std / mean) ** 2))
         mu = math.log(mean) - 0.5 * sigma**2
@@ -171,9 +180,9 @@ def _cell_index(x, lo, hi, dims, dimension, index):
         index[k] = min(dims[k] - 1, max(0, int((x[k] - lo[k]) / (hi[k] - lo[k]) * dims[k])))
 
 
-def diameter_distribution(table: dict, path: str) -> tuple[str, float, float, tuple[float, float]]:
-    """(distribution, mean [m], standard deviation [m], (smallest, largest) [m]) of the diameter keys of
-    a ``[[fill]]`` or ``[[inlet]]`` table; errors name the key under ``path``."""
+def diameter_distribution(table: dict, path: str) -> Diameters:
+    """The diameters of the diameter keys of a ``[[fill]]`` or ``[[inlet]]`` table; errors name the key under
+    ``path``."""
     mean = table["diameter"]
     if mean is None:
         raise InputError("needs the mean diameter [m]", key=f"{path}.diameter")
@@ -188,7 +197,7 @@ def diameter_distribution(table: dict, path: str) -> tuple[str, float, float, tu
     if not 0.0 < d_min <= mean <= d_max:
         raise InputError(f"need 0 < diameter_min <= diameter <= diameter_max, got {d_min!r}, {mean!r}, {d_max!r}",
                          key=f"{path}.diameter_min")
-    return distribution, mean, std, (d_min, d_max)
+    return Diameters(distribution, mean, std, (d_min, d_max))
 
 
 def fill_particles(fill: dict, path: str, dimension: int) -> tuple[NDArray, NDArray]:
@@ -208,14 +217,13 @@ def fill_particles(fill: dict, path: str, dimension: int) -> tuple[NDArray, NDAr
         if not len(centres):
             raise InputError("the box holds no sphere of this radius", key=f"{path}.box_max")
         return centres, np.full(len(centres), fill["radius"])
-    distribution, mean, std, bounds = diameter_distribution(fill, path)
+    diameters = diameter_distribution(fill, path)
     box = float(np.prod(hi[:dimension] - lo[:dimension]))
     rng = np.random.default_rng(fill["seed"])
     if (fill["solid_fraction"] is None) == (fill["count"] is None):
         raise InputError("give one of solid_fraction or count", key=f"{path}.solid_fraction")
     volume = None if fill["solid_fraction"] is None else fill["solid_fraction"] * box
-    d = random_diameters(distribution, mean, std, bounds, rng, volume=volume, count=fill["count"],
-                         dimension=dimension)
+    d = random_diameters(diameters, rng, volume=volume, count=fill["count"], dimension=dimension)
     try:
         return random_fill(lo, hi, d, dimension, fill["seed"])
     except ValueError as exc:

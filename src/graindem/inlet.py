@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from .generate import random_diameters, random_fill
+from .generate import Diameters, random_diameters, random_fill
 from .observers import Observer
 from .particles import Particles
 
@@ -28,21 +28,22 @@ class Inlet(Observer):
     Parameters
     ----------
     name : key of its counters in ``sim.inlet_state`` (and of its warnings), e.g. ``inlet[0]``
-    distribution, mean, std, bounds : the diameter distribution [m] (:func:`graindem.generate.random_diameters`)
+    box : (box_min, box_max), its lower and upper corners [m]
+    diameters : the diameter distribution (:class:`graindem.generate.Diameters`)
     density : [kg/m^3]; material : material index; velocity : of the new particles [m/s]
     start, stop : when it inserts [s]; every : steps between insertions; seed : of its random draws
     """
 
     reads_contacts = False
 
-    def __init__(self, name: str, box_min, box_max, mass_rate: float, distribution: str, mean: float, std: float,
-                 bounds: tuple[float, float], density: float, material: int = 0, velocity=(0.0, 0.0, 0.0),
-                 start: float = 0.0, stop: float = math.inf, every: int = 100, seed: int = 0, dimension: int = 3):
+    def __init__(self, name: str, box, mass_rate: float, diameters: Diameters, density: float, material: int = 0,
+                 velocity=(0.0, 0.0, 0.0), start: float = 0.0, stop: float = math.inf, every: int = 100, seed: int = 0,
+                 dimension: int = 3):
         super().__init__(every)
         self.name = name
-        self.lo, self.hi = np.asarray(box_min, float), np.asarray(box_max, float)
+        self.lo, self.hi = (np.asarray(corner, float) for corner in box)
         self.mass_rate, self.density, self.material = mass_rate, density, material
-        self.distribution, self.mean, self.std, self.bounds = distribution, mean, std, bounds
+        self.diameters = diameters
         self.velocity = np.asarray(velocity, float)
         self.start, self.stop, self.seed, self.dimension = start, stop, seed, dimension
 
@@ -52,7 +53,7 @@ class Inlet(Observer):
         top[2 if self.dimension == 3 else 1] = self.hi[2 if self.dimension == 3 else 1]
         if self.dimension == 2:
             top[2] = 0.0
-        return Particles.create([top], 0.5 * self.bounds[0], velocity=[self.velocity], density=self.density,
+        return Particles.create([top], 0.5 * self.diameters.bounds[0], velocity=[self.velocity], density=self.density,
                                 material=[self.material])
 
     def fire(self, sim) -> None:
@@ -66,7 +67,7 @@ class Inlet(Observer):
             return
         rng = np.random.default_rng([self.seed, count])
         volume = owed / self.density  # the particles' own volume (a disc in 2D is a sphere in the plane)
-        d = random_diameters(self.distribution, self.mean, self.std, self.bounds, rng, volume=volume, dimension=3)
+        d = random_diameters(self.diameters, rng, volume=volume, dimension=3)
         p = sim.particles
         centres, radii = random_fill(self.lo, self.hi, d, self.dimension, seed=self.seed + 7919 * (count + 1),
                                      obstacles=(p.position, p.radius), partial=True)

@@ -224,11 +224,10 @@ class Scenario:
         """The updaters of the [[inlet]] tables."""
         out = []
         for k, table in enumerate(self.inlets):
-            distribution, mean, std, bounds = diameter_distribution(table, f"inlet[{k}]")
-            out.append(Inlet(f"inlet[{k}]", table["box_min"], table["box_max"], table["mass_rate"], distribution,
-                             mean, std, bounds, table["density"], table["material_index"], table["velocity"],
-                             table["start"], math.inf if table["stop"] is None else table["stop"], table["every"],
-                             table["seed"], self.simulation["dimension"]))
+            out.append(Inlet(f"inlet[{k}]", (table["box_min"], table["box_max"]), table["mass_rate"],
+                             diameter_distribution(table, f"inlet[{k}]"), table["density"], table["material_index"],
+                             table["velocity"], table["start"], math.inf if table["stop"] is None else table["stop"],
+                             table["every"], table["seed"], self.simulation["dimension"]))
         return out
 
     def build(self, allow_unphysical: bool | None = None) -> Simulation:
@@ -375,7 +374,7 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
     inlets = _inlets(data.get("inlet", []), names, materials, sim_table["dimension"], contact["model"])
     for k, inlet in enumerate(inlets):
         # an inlet places particles without looking across a periodic boundary: keep it clear of the images
-        _, _, _, (_, d_max) = diameter_distribution(inlet, f"inlet[{k}]")
+        d_max = diameter_distribution(inlet, f"inlet[{k}]").bounds[1]
         for axis, name in enumerate(("periodic_x", "periodic_y", "periodic_z")):
             bounds = sim_table[name]
             if bounds is not None and (inlet["box_min"][axis] < bounds[0] + 1.5 * d_max
@@ -397,7 +396,7 @@ def _inlets(raw: Any, names: dict[str, int], materials: tuple[Material, ...], di
         lo, hi = np.asarray(row["box_min"]), np.asarray(row["box_max"])
         if np.any(hi[:dimension] <= lo[:dimension]):
             raise InputError("box_max must exceed box_min in every direction", key=f"{path}.box_max")
-        _, _, _, (_, d_max) = diameter_distribution(row, path)
+        d_max = diameter_distribution(row, path).bounds[1]
         if np.any(hi[:dimension] - lo[:dimension] < d_max):
             raise InputError(f"the box is narrower than the largest diameter {d_max!r} m", key=f"{path}.box_max")
         if row["stop"] is not None and row["stop"] <= row["start"]:

@@ -7,7 +7,7 @@ import pytest
 
 from graindem.errors import InputError
 from graindem.experiments import bench, settle
-from graindem.generate import random_diameters
+from graindem.generate import Diameters, random_diameters
 from graindem.io import read_lammps_data
 from graindem.neighbor import brute_force_pairs
 from graindem.scenario import parse_scenario
@@ -52,7 +52,7 @@ def test_random_fill_reaches_the_solid_fraction_without_overlaps(distribution):
 @pytest.mark.parametrize("distribution", ["normal", "lognormal"])
 def test_diameter_distributions_have_the_requested_mean_and_spread(distribution):
     """Sample mean and standard deviation within 4 standard errors (bounds at 5 std clip very little)."""
-    d = random_diameters(distribution, 1.0e-3, 2.0e-4, (1e-6, 2.0e-3), np.random.default_rng(1), count=20000)
+    d = random_diameters(Diameters(distribution, 1.0e-3, 2.0e-4, (1e-6, 2.0e-3)), np.random.default_rng(1), count=20000)
     assert len(d) == 20000
     se = 2.0e-4 / math.sqrt(len(d))
     assert abs(d.mean() - 1.0e-3) < 4 * se

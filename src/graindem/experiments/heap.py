@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..contact import contact_model
+from ..generate import Diameters
 from ..inlet import Inlet
 from ..io import atomic_write_text, save_figure
 from ..particles import Particles
@@ -65,10 +66,9 @@ def pour(mu_roll: float, seed: int = 0, mass_rate: float = 6e-4,
     walls = Walls.create([[0.0, 0.0, 0.0], [0.0, -0.03, 0.0]], [[0, 1, 0], [0, 1, 0]], shape=[RECTANGLE, PLANE],
                          size=[[HALF_WIDTH, 1.0], [0.0, 0.0]], edge=[[1, 0, 0], [0, 0, 0]])
     contact = contact_model("linear", k_n=200.0, restitution=0.3, k_t=200.0 * 2 / 7, mu=0.5, mu_roll=mu_roll)
-    inlet = Inlet("inlet", [-3 * DIAMETER, 0.022, 0], [3 * DIAMETER, 0.03, 0], mass_rate=mass_rate,
-                  distribution="uniform", mean=DIAMETER, std=0.1 * DIAMETER / math.sqrt(3.0),
-                  bounds=(0.9 * DIAMETER, 1.1 * DIAMETER), density=DENSITY, every=200, dimension=2,
-                  stop=pour_time, seed=seed)
+    diameters = Diameters("uniform", DIAMETER, 0.1 * DIAMETER / math.sqrt(3.0), (0.9 * DIAMETER, 1.1 * DIAMETER))
+    inlet = Inlet("inlet", ([-3 * DIAMETER, 0.022, 0], [3 * DIAMETER, 0.03, 0]), mass_rate=mass_rate,
+                  diameters=diameters, density=DENSITY, every=200, dimension=2, stop=pour_time, seed=seed)
     first = Particles.create([[0, 0.5 * DIAMETER, 0]], 0.5 * DIAMETER, density=DENSITY)  # on the base
     sim = Simulation(first, walls, contact, gravity=(0, -GRAVITY, 0), dimension=2, skin=0.2 * DIAMETER,
                      expected=inlet.template())
