@@ -15,7 +15,7 @@ LONG_SIGNATURES = {
     # the Numba kernels take their arrays and scalars one by one: a tuple or a record of arrays inside a compiled
     # loop costs reference counting per access (docs/performance.md), so their signatures stay flat
     ("_kernels/contacts.py", "pair_forces"), ("_kernels/contacts.py", "wall_forces"),
-    ("_kernels/contacts.py", "_rolling"), ("_kernels/contacts.py", "_store_chunk"),
+    ("_kernels/contacts.py", "_rolling"), ("_kernels/contacts.py", "_settle"), ("_kernels/contacts.py", "_store_chunk"),
     ("_kernels/law.py", "contact_force"), ("_kernels/cells.py", "_scan_column"),
 }
 """Functions allowed more than MAX_PARAMETERS parameters, each with its reason."""

@@ -209,6 +209,58 @@ def _add(buf, t_buf, i, f, lever, nxf, sign):
         t_buf[i, k] -= lever * nxf[k]
 
 
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH, inline="always")
+def _settle(ledger, extended, row, i, j, f, n, h, li, lj, law, crossed, r_min, prm, w, t_prev, radius, inv_mass,
+            inv_inertia, hist, state, buf, tbuf, report, record, dt, wall_spin, energies, found):
+    """The tail that the pair and the wall loop share, for a contact that acts: book its energy, report what it
+    did, add its force and torques to the chunk's buffers (i's, and j's for a pair: j >= 0), add its rolling
+    resistance, and mark its state and the guard. row: its row in the list; f: the force on i [N]; n, h, li, lj:
+    its normal, overlap [m] and lever arms [m]; law: what :func:`graindem._kernels.law.contact_force` returned
+    after the force and two flags (dissipation, stored energy and point forces); crossed: the centres have
+    crossed; r_min: the radius the guard divides the overlap by [m]; wall_spin: the wall's angular velocity
+    [rad/s] (j < 0); ``ledger`` and ``extended`` are those of :func:`contact_loops`, constants of the loop that
+    calls it.
+
+    ``energies`` (normal and tangential dashpots, rolling resistance, stored [J]) and ``found`` (the largest
+    h / r_min, its row, the first row marked CROSSED) are the chunk's sums it adds to; it returns them updated, as
+    seven scalars. The loops keep them as scalars and pack them for the call only: a tuple carried from contact to
+    contact is refused by Numba's analysis of parallel loops, and a call of more than 30 arguments compiles to
+    one that Numba cannot inline.
+    """
+    e_normal, e_tangential, e_rolling, e_stored = energies
+    worst, worst_row, crossed_row = found
+    dn, dtan, _, _, stored, fn_elastic, fn_damping = law
+    if ledger:
+        e_normal += dn
+        e_tangential += dtan
+        e_stored += stored
+    if record:
+        _write_report(report, row, h, fn_elastic, fn_damping, f)
+    nxf = cross(n, f)
+    _add(buf, tbuf, i, f, li, nxf, 1.0)
+    if j >= 0:
+        _add(buf, tbuf, j, f, lj, nxf, -1.0)
+    if extended and prm[MU_ROLL] > 0.0:
+        torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, 0.5 * dt, i, j, n, dot(f, n),
+                                            h, prm, hist, row, dt, wall_spin)
+        if ledger:
+            e_stored += spring
+            e_rolling += released
+        for k in range(3):
+            tbuf[i, k] += torque[k]
+            if j >= 0:
+                tbuf[j, k] -= torque[k]
+    state[row] = ACTING
+    if crossed:
+        state[row] = CROSSED
+        if crossed_row < 0:
+            crossed_row = np.int64(row)
+    if h > worst * r_min:
+        worst = h / r_min
+        worst_row = np.int64(row)
+    return e_normal, e_tangential, e_rolling, e_stored, worst, worst_row, crossed_row
+
+
 class ContactLoops(NamedTuple):
     """The two contact loops of one compiled version (:func:`contact_loops`)."""
 
@@ -341,20 +393,16 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
                     vd = axpy(tau, accel, vs)
                     accel_n = dot(accel, n)
                 prm = table[material[i], material[j]]
-                f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
-                    h, n, vd, vs, accel_n, inv_sum, radius[i], radius[j], prm, hist, p, state[p] != IDLE,
-                    correct_timing, dt, extended,
-                )
+                out = contact_force(h, n, vd, vs, accel_n, inv_sum, radius[i], radius[j], prm, hist, p,
+                                    state[p] != IDLE, correct_timing, dt, extended)
+                f, crossed, acting, law = out[0], out[1], out[2], out[3:]
                 if ledger:
-                    e_friction += dfr
-                    e_adhesion += dadh
+                    e_friction += law[2]
+                    e_adhesion += law[3]
                 if not acting:
                     state[p] = IDLE
                     continue
                 if ledger:
-                    e_normal += dn
-                    e_tangential += dtan
-                    e_stored += stored
                     e_shear += boundary[0] * f[0] * dt
                     # a fixed particle moves (and turns) as it is told, like a wall: the work it does through the
                     # contact is brought in from outside, f . (its contact point's velocity) dt
@@ -362,29 +410,11 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
                         e_shear -= dot(f, _point_velocity(v, w, i, li, n)) * dt
                     elif inv_mass[j] == 0.0:
                         e_shear += dot(f, _point_velocity(v, w, j, -lj, n)) * dt
-                if record:
-                    _write_report(report, p, h, fn_elastic, fn_damping, f)
-                nxf = cross(n, f)
-                _add(buf, tbuf, i, f, li, nxf, 1.0)
-                _add(buf, tbuf, j, f, lj, nxf, -1.0)
-                if extended and prm[MU_ROLL] > 0.0:
-                    torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i, j, n,
-                                                        dot(f, n), h, prm, hist, p, dt, (0.0, 0.0, 0.0))
-                    if ledger:
-                        e_stored += spring
-                        e_rolling += released
-                    for k in range(3):
-                        tbuf[i, k] += torque[k]
-                        tbuf[j, k] -= torque[k]
-                state[p] = ACTING
-                if crossed or d == 0.0:
-                    state[p] = CROSSED
-                    if crossed_p < 0:
-                        crossed_p = p
-                r_min = min(radius[i], radius[j])
-                if h > worst * r_min:
-                    worst = h / r_min
-                    worst_p = p
+                crossed = crossed or d == 0.0  # before the call: a call this long cannot hold control flow in Numba
+                e_normal, e_tangential, e_rolling, e_stored, worst, worst_p, crossed_p = _settle(
+                    ledger, extended, p, i, j, f, n, h, li, lj, law, crossed, min(radius[i], radius[j]), prm, w,
+                    t_prev, radius, inv_mass, inv_inertia, hist, state, buf, tbuf, report, record, dt, (0.0, 0.0, 0.0),
+                    (e_normal, e_tangential, e_rolling, e_stored), (worst, worst_p, crossed_p))
             _store_chunk(guard, energy, c, worst, worst_p, crossed_p, e_normal, e_tangential, e_friction,
                          e_rolling, e_adhesion, e_shear, e_stored)
 
@@ -452,42 +482,23 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
                     accel = _point_acceleration(f_prev, t_prev, inv_mass, inv_inertia, i, li, nk, spin)
                     vd = axpy(tau, accel, vs)
                     accel_n = dot(accel, nk)
-                f, crossed, acting, dn, dtan, dfr, dadh, stored, fn_elastic, fn_damping = contact_force(
-                    h, nk, vd, vs, accel_n, inv_mass[i], radius[i], 0.0, prm, hist, q, state[q] != IDLE,
-                    correct_timing, dt, extended,
-                )
+                out = contact_force(h, nk, vd, vs, accel_n, inv_mass[i], radius[i], 0.0, prm, hist, q,
+                                    state[q] != IDLE, correct_timing, dt, extended)
+                f, acting, law = out[0], out[2], out[3:]
                 if ledger:
-                    e_friction += dfr
-                    e_adhesion += dadh
+                    e_friction += law[2]
+                    e_adhesion += law[3]
                 if not acting:
                     state[q] = IDLE
                     continue
                 if ledger:
-                    e_normal += dn
-                    e_tangential += dtan
-                    e_stored += stored
                     e_wall += dot(f, vwall) * dt
-                if record:
-                    _write_report(report, q, h, fn_elastic, fn_damping, f)
-                _add(buf, tbuf, i, f, li, cross(nk, f), 1.0)
-                if extended and prm[MU_ROLL] > 0.0:
-                    torque, spring, released = _rolling(w, t_prev, radius, inv_mass, inv_inertia, tau, i,
-                                                        wall_pairs[q, 1], nk, dot(f, nk), h, prm, hist, q, dt,
-                                                        load(wall_omega, k))
-                    if ledger:
-                        e_stored += spring
-                        e_rolling += released
-                    for a in range(3):
-                        tbuf[i, a] += torque[a]
                 # the centre has gone through the plane: the contact normal no longer describes the overlap
-                state[q] = ACTING
-                if h > radius[i]:
-                    state[q] = CROSSED
-                    if crossed_q < 0:
-                        crossed_q = np.int64(q)
-                if h > worst * radius[i]:
-                    worst = h / radius[i]
-                    worst_q = np.int64(q)
+                crossed = h > radius[i]
+                e_normal, e_tangential, e_rolling, e_stored, worst, worst_q, crossed_q = _settle(
+                    ledger, extended, q, i, wall_pairs[q, 1], f, nk, h, li, 0.0, law, crossed, radius[i], prm,
+                    w, t_prev, radius, inv_mass, inv_inertia, hist, state, buf, tbuf, report, record, dt,
+                    load(wall_omega, k), (e_normal, e_tangential, e_rolling, e_stored), (worst, worst_q, crossed_q))
             _store_chunk(guard, energy, c, worst, worst_q, crossed_q, e_normal, e_tangential, e_friction,
                          e_rolling, e_adhesion, e_wall, e_stored)
 
