@@ -21,11 +21,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._kernels.layout import CYLINDER, DISC, PLANE, RECTANGLE
 from .errors import InputError
 
 __all__ = ["Walls", "rotate", "PLANE", "CYLINDER", "RECTANGLE", "DISC", "SHAPES"]
 
-PLANE, CYLINDER, RECTANGLE, DISC = 0, 1, 2, 3
 SHAPES = {"plane": PLANE, "cylinder": CYLINDER, "rectangle": RECTANGLE, "disc": DISC}
 
 

@@ -88,6 +88,16 @@ TANGENTIAL_MINDLIN = 1.0  # k_t = 8 G* a, c_t = alpha sqrt(m_eff k_t)
 ROLLING_CONSTANT = 0.0
 ROLLING_EPSD = 1.0
 
+# --- wall shapes: what each row of the walls' arrays is (graindem.walls) -------------------------------------
+PLANE = 0
+"""An infinite plane through its point, with its normal."""
+CYLINDER = 1
+"""The inside of a cylinder: its point on the axis, its normal the axis, its radius size[0]."""
+RECTANGLE = 2
+"""A finite rectangle: half widths size[0] along its edge and size[1] along normal x edge."""
+DISC = 3
+"""A finite disc of radius size[0]."""
+
 # --- the contact history: what a contact carries from one step to the next (and across rebuilds) ----------
 # Whether it acted in the last step is its state (one byte), and what outputs alone read is in the report,
 # written only in the steps that outputs read: a shorter row is less memory to stream through every step.

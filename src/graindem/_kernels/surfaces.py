@@ -6,14 +6,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .layout import INDEX
+from .layout import CYLINDER, INDEX, PLANE, RECTANGLE
 from .vec3 import axpy, cross, dot, load, scale, sub
-
-# wall shapes (graindem.walls)
-PLANE = 0
-CYLINDER = 1
-RECTANGLE = 2
-DISC = 3
 
 
 @njit(cache=True, error_model="numpy", inline="always")
