@@ -1,11 +1,12 @@
 """graindem: Discrete Element Method for spherical grains.
 
-The public API: state (:class:`Particles`, :class:`Walls`), the contact law (:class:`LinearContact`),
-the engine (:class:`Simulation`), observers, scenarios and the closed forms (:mod:`graindem.analytic`).
+The public API: state (:class:`Particles`, :class:`Walls`), the contact model (:func:`contact_model`,
+:class:`ContactModel`), the engine (:class:`Simulation`), observers, scenarios and the closed forms
+(:mod:`graindem.analytic`).
 """
 
 from . import analytic
-from .contact import contact_model
+from .contact import ContactModel, contact_model
 from .errors import GraindemError, InputError, NonFiniteStateError, UnphysicalContactError
 from .materials import Material
 from .observers import ContactCsv, EnergyCsv, Observer, ParticleCsv, Recorder
