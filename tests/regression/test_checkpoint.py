@@ -3,6 +3,7 @@
 import copy
 import json
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,8 +11,14 @@ import pytest
 from graindem import parse_scenario
 from graindem._kernels.layout import DEFICIT, FN_APPLIED, NHIST
 from graindem.cli import main
-from graindem.io import read_checkpoint
+from graindem.io import read_checkpoint, write_checkpoint
 from graindem.io.checkpoint import MEMBERS
+
+FORMAT_1 = Path(__file__).parent / "data" / "checkpoint-format-1.npz"
+"""A checkpoint of the format graindem-checkpoint-1, written by graindem at commit cd9bb35: twelve spheres in a
+drum turning about y between a plate driven by a table of displacements and one that tilts, with rolling
+resistance (history rows of the rolling width) and renumbered particles, after 10,000 steps, two of them
+touching the drum."""
 
 SCENARIO = """
 [simulation]
@@ -135,3 +142,21 @@ def test_a_checkpoint_with_the_earlier_history_rows_continues_the_same(runs):
         runs_from.append(sim)
     assert np.array_equal(runs_from[0].particles.position, runs_from[1].particles.position)
     assert np.array_equal(runs_from[0].pairs.history, runs_from[1].pairs.history)
+
+
+def test_a_checkpoint_of_format_1_continues_as_its_rewrite(tmp_path):
+    """A simulation continues from the file as from its rewrite, bit for bit: what a later format must keep."""
+    text, state = read_checkpoint(FORMAT_1)
+    assert not np.array_equal(state["particles.ids"], np.arange(12))  # renumbered
+    sim = parse_scenario(json.loads(text)).build()
+    sim.load_state(state)
+    write_checkpoint(tmp_path / "rewritten.npz", sim.state(), text)
+    rewritten = read_checkpoint(tmp_path / "rewritten.npz")[1]
+    assert set(state) == set(rewritten) and all(np.array_equal(state[k], rewritten[k]) for k in state)
+    again = parse_scenario(json.loads(text)).build()
+    again.load_state(rewritten)
+    for s in (sim, again):
+        s.run(2000)
+    assert np.array_equal(sim.particles.position, again.particles.position)
+    assert np.array_equal(sim.wall_contacts.history, again.wall_contacts.history)
+    assert sim.energy_ledger() == again.energy_ledger()
