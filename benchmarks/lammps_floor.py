@@ -132,7 +132,7 @@ def main() -> None:
     print(f"N={args.particles}, the bed after {sim.step_count} steps: {len(sim.pairs.index)} candidate pairs, "
           f"{touching} touching")
     print(f"  graindem's pair loop (energy ledger {'on' if sim.ledger else 'off'}): "
-          f"{time_pair_loop(sim, sim._loops.pair_forces):.3f} ms")
+          f"{time_pair_loop(sim, sim.forces.loops.pair_forces):.3f} ms")
     print(f"  LAMMPS's hooke/history arithmetic, branch-free scan first: {time_lammps_loop(sim, True):.3f} ms")
     print(f"  the same, branching on every candidate: {time_lammps_loop(sim, False):.3f} ms")
 

@@ -5,13 +5,13 @@ settled bed.
                                                 [--energy-ledger]
 
 First the settle case runs ``--warm`` steps; then, for ``--steps`` more, every kernel the step calls is timed
-(wrapped where :mod:`graindem.simulation` calls it: the wrapper's own cost, well under a microsecond a call,
-lands in "Python"), and so is each neighbour rebuild with what it calls (cell search, keeping the acting
-histories, carrying them over). Printed in milliseconds per step; "Python" is the rest of the step. Then the
-case runs on to 6,000 steps, the dense bed, and its pair loop alone is called 7 x 200 times on that state
-(history and state restored before each call, the restoring not counted): the median per call, with the
-numbers of candidate and touching pairs. For comparing two versions of the code, alternate their runs: the
-machine's noise is a few per cent.
+(wrapped where :mod:`graindem.simulation` or :mod:`graindem.forces` calls it: the wrapper's own cost, well
+under a microsecond a call, lands in "Python"), and so is each neighbour rebuild with what it calls (cell
+search, keeping the acting histories, carrying them over). Printed in milliseconds per step; "Python" is the
+rest of the step. Then the case runs on to 6,000 steps, the dense bed, and its pair loop alone is called
+7 x 200 times on that state (history and state restored before each call, the restoring not counted): the
+median per call, with the numbers of candidate and touching pairs. For comparing two versions of the code,
+alternate their runs: the machine's noise is a few per cent.
 """
 
 from __future__ import annotations
@@ -23,13 +23,17 @@ from types import SimpleNamespace
 
 import numpy as np
 
+import graindem.contact_list as contact_list
+import graindem.forces as forces
 import graindem.neighbor.verlet as verlet
 import graindem.simulation as simulation
 from graindem._kernels.contacts import ContactLoops, balanced_bounds
 from graindem._kernels.layout import IDLE
 from graindem.experiments import settle
 
-STEP_KERNELS = ("total_forces", "kick", "drift", "balanced_bounds", "worst_contact")
+STEP_KERNELS = ((forces, "total_forces"), (simulation, "kick"), (simulation, "drift"), (forces, "balanced_bounds"),
+                (forces, "worst_contact"))
+"""The kernels a step calls, by the module that calls them."""
 
 
 def _timed(owner, name: str, label: str, seconds: dict) -> None:
@@ -48,17 +52,17 @@ def _timed(owner, name: str, label: str, seconds: dict) -> None:
 def profile_steps(sim, steps: int) -> dict[str, float]:
     """Milliseconds per step of each kernel over ``steps`` steps of ``sim`` (the wrappers stay in place)."""
     seconds: dict[str, float] = defaultdict(float)
-    for name in STEP_KERNELS:
-        _timed(simulation, name, name, seconds)
+    for module, name in STEP_KERNELS:
+        _timed(module, name, name, seconds)
     # the contact loops the simulation compiled for its table (a tuple: timed through a namespace of the same names)
-    loops = SimpleNamespace(**sim._loops._asdict())
+    loops = SimpleNamespace(**sim.forces.loops._asdict())
     for name in ContactLoops._fields:
         _timed(loops, name, name, seconds)
-    sim._loops = loops
+    sim.forces.loops = loops
     _timed(simulation.Simulation, "_rebuild_neighbors", "rebuild", seconds)
     _timed(verlet, "cell_list_pairs", "rebuild: cell search", seconds)
-    _timed(simulation._ContactArrays, "keep_acting", "rebuild: keep acting", seconds)
-    _timed(simulation._ContactArrays, "remapped", "rebuild: carry histories", seconds)
+    _timed(contact_list.ContactList, "keep_acting", "rebuild: keep acting", seconds)
+    _timed(contact_list.ContactList, "remapped", "rebuild: carry histories", seconds)
     start = time.perf_counter()
     sim.run(steps)
     total = time.perf_counter() - start
@@ -88,7 +92,7 @@ def time_pair_loop(sim, pair_forces, calls: int = 200, repeats: int = 7) -> floa
     """Median milliseconds of one call of ``pair_forces`` (the simulation's pair loop) on the simulation's current
     state (its history and state are restored before each call, outside the timing), as in a step that records no
     contact report."""
-    p, c = sim.particles, sim.pairs
+    p, c, flags = sim.particles, sim.pairs, sim.forces.flags
     history, state = c.history.copy(), c.state.copy()
     f_prev, t_prev = sim.force.copy(), sim.torque.copy()
     f_pool = np.zeros((sim.threads + 1, len(p), 3))
@@ -99,8 +103,8 @@ def time_pair_loop(sim, pair_forces, calls: int = 200, repeats: int = 7) -> floa
     def call():
         pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, sim.inv_mass,
                     sim.inv_inertia, p.material, sim.table, c.history, c.state, sim.correct_contact_timing, sim.dt,
-                    sim._reach, sim._adhesion_range, sim._spin, bounds, f_pool, t_pool, 1, sim._guard, sim._energy,
-                    sim.period, sim.shear, c.live, c.report, False)
+                    sim.forces.reach, flags.adhesion_range, flags.spin, bounds, f_pool, t_pool, 1, sim.forces.guard,
+                    sim.forces.energy, sim.box.period, sim.box.shear, c.live, c.report, False)
 
     def restore():
         c.history[:] = history
@@ -121,7 +125,7 @@ def main() -> None:
     args = parser.parse_args()
     sim = settle.generate(args.particles).simulation(threads=args.threads, energy_ledger=args.energy_ledger)
     sim.run(args.warm)
-    pair_forces = sim._loops.pair_forces
+    pair_forces = sim.forces.loops.pair_forces
     builds = sim.neighbors.builds
     ms = profile_steps(sim, args.steps)
     print(f"N={args.particles}, {args.threads} thread(s), energy ledger {'on' if sim.ledger else 'off'}, "

@@ -72,7 +72,7 @@ class Inlet(Observer):
                                      obstacles=(p.position, p.radius), partial=True)
         if len(radii) < len(d) and f"{self.name}.behind" not in state:
             state[f"{self.name}.behind"] = 1.0
-            sim._warn(f"{self.name}: at t = {sim.time:.6g} s only {len(radii)} of {len(d)} particles found room in "
+            sim.warn(f"{self.name}: at t = {sim.time:.6g} s only {len(radii)} of {len(d)} particles found room in "
                       "the inlet box; the inlet falls behind its mass rate until there is room (enlarge the box or "
                       "lower mass_rate)")
         new = Particles.create(centres, radii, velocity=np.tile(self.velocity, (len(radii), 1)),

@@ -22,7 +22,7 @@ def stress(sim, volume: float | None = None) -> NDArray[np.float64]:
     periodic box's (every axis of the simulation's dimension periodic)."""
     p = sim.particles
     if volume is None:
-        lengths = sim.period[: sim.dimension]
+        lengths = sim.box.period[: sim.dimension]
         if not np.all(lengths > 0.0):
             raise ValueError("give the volume: the box is not periodic along every axis")
         volume = float(np.prod(lengths))
@@ -32,9 +32,10 @@ def stress(sim, volume: float | None = None) -> NDArray[np.float64]:
     branch = (p.radius[i] + p.radius[j] - c["overlap"][pairs])[:, None] * c["normal"][pairs]
     contact_part = np.einsum("ca,cb->ab", c["force"][pairs], branch)
     fluctuation = p.velocity.copy()
-    if sim.shear[1] != 0.0:
-        rate = sim.shear[1] / sim.period[1]
-        fluctuation[:, 0] -= rate * (p.position[:, 1] - sim.box_lo[1] - 0.5 * sim.period[1])
+    box = sim.box
+    if box.shear[1] != 0.0:
+        rate = box.shear[1] / box.period[1]
+        fluctuation[:, 0] -= rate * (p.position[:, 1] - box.lo[1] - 0.5 * box.period[1])
     fluctuation -= np.average(fluctuation, axis=0, weights=p.mass)
     kinetic_part = np.einsum("n,na,nb->ab", p.mass, fluctuation, fluctuation)
     return (contact_part + kinetic_part) / volume

@@ -35,7 +35,7 @@ def test_free_particles_keep_their_streamline_across_the_boundary():
     assert np.all(np.abs(crossings) >= 1)
     assert np.allclose(q.position[:, 1], y_free - crossings * L, atol=1e-12)
     assert np.allclose(q.velocity[:, 0], velocity[:, 0] - crossings * RATE * L, atol=1e-12)
-    assert np.isclose(sim.shear[0], (RATE * L * sim.time) % L)
+    assert np.isclose(sim.box.shear[0], (RATE * L * sim.time) % L)
     # the kinetic energy the wraps changed is the boundary's work: the total stays
     ledger = sim.energy_ledger()
     assert ledger["wall_work"] != 0.0
@@ -59,4 +59,4 @@ def test_restart_under_shear_is_bit_for_bit(tmp_path, restart_matches):
                          for x, r in zip(particles.position, particles.radius, strict=True)],
             "output": {"every": 500}}
     full = restart_matches(tmp_path, data)
-    assert full["shear"][0] > 0.0
+    assert full["box.shear"][0] > 0.0

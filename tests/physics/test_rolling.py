@@ -15,7 +15,7 @@ def test_ledger_closes_through_a_collapse_with_rolling_resistance():
     walls = Walls.create([[0, 0, 0], [0, 0, 0]], [[0, 1, 0], [1, 0, 0]])
     sim = Simulation(settled, walls, column.contact(0.2), gravity=column.GRAVITY, dimension=2, skin=2e-4)
     # a linear law with rolling resistance
-    assert sim._loops == contact_loops(extended=True, ledger=True, parallel=False)
+    assert sim.forces.loops == contact_loops(extended=True, ledger=True, parallel=False)
     start = sim.energy_ledger()
     totals = []
     for _ in range(10):

@@ -8,17 +8,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graindem import parse_scenario
+from graindem import InputError, parse_scenario
 from graindem._kernels.layout import DEFICIT, FN_APPLIED, NHIST
 from graindem.cli import main
 from graindem.io import read_checkpoint, write_checkpoint
-from graindem.io.checkpoint import MEMBERS
+from graindem.io.checkpoint import FORMAT, MEMBERS, VERSION
 
 FORMAT_1 = Path(__file__).parent / "data" / "checkpoint-format-1.npz"
-"""A checkpoint of the format graindem-checkpoint-1, written by graindem at commit cd9bb35: twelve spheres in a
-drum turning about y between a plate driven by a table of displacements and one that tilts, with rolling
-resistance (history rows of the rolling width) and renumbered particles, after 10,000 steps, two of them
-touching the drum."""
+"""A checkpoint of the format graindem-checkpoint-1 (format version 1, before checkpoints had a member
+version), written by graindem at commit cd9bb35: twelve spheres in a drum turning about y between a plate
+driven by a table of displacements and one that tilts, with rolling resistance (history rows of the rolling
+width) and renumbered particles, after 10,000 steps, two of them touching the drum."""
 
 SCENARIO = """
 [simulation]
@@ -96,9 +96,10 @@ def test_keeps_the_newest(runs):
 
 
 def test_the_members_checked_are_all_that_loading_needs(runs):
-    """read_checkpoint refuses a file without one of MEMBERS; a file with no others must then load."""
+    """read_checkpoint refuses a file without one of MEMBERS; a file with no others must then load. Without an
+    inlet they are all a checkpoint holds."""
     text, state = read_checkpoint(runs / "full" / "checkpoint-000010000.npz")
-    assert set(MEMBERS) - {"format", "scenario"} < set(state)
+    assert set(MEMBERS) - {"format", "version", "scenario"} == set(state)
     sim = parse_scenario(json.loads(text)).build()
     sim.load_state({k: v for k, v in state.items() if k in MEMBERS})
     assert sim.step_count == 10000
@@ -144,9 +145,39 @@ def test_a_checkpoint_with_the_earlier_history_rows_continues_the_same(runs):
     assert np.array_equal(runs_from[0].pairs.history, runs_from[1].pairs.history)
 
 
-def test_a_checkpoint_of_format_1_continues_as_its_rewrite(tmp_path):
-    """A simulation continues from the file as from its rewrite, bit for bit: what a later format must keep."""
+def test_a_checkpoint_says_its_format_and_version(tmp_path):
     text, state = read_checkpoint(FORMAT_1)
+    write_checkpoint(tmp_path / "now.npz", state, text)
+    with np.load(tmp_path / "now.npz", allow_pickle=False) as data:
+        assert str(data["format"]) == FORMAT and int(data["version"]) == VERSION
+
+
+def test_a_checkpoint_of_a_newer_version_is_refused_naming_it(tmp_path):
+    text, state = read_checkpoint(FORMAT_1)
+    path = tmp_path / "checkpoint-000010000.npz"
+    write_checkpoint(path, state, text)
+    with np.load(path, allow_pickle=False) as data:
+        members = {k: data[k] for k in data.files}
+    members["version"] = np.array(VERSION + 1)
+    members["forces.force"] = np.array("a member that a newer graindem may write differently")
+    with open(path, "wb") as f:
+        np.savez(f, **members)
+    with pytest.raises(InputError, match=f"it is of format version {VERSION + 1}, newer than this graindem reads "
+                                         f"\\(1 to {VERSION}\\): continue it with the graindem that wrote it"):
+        read_checkpoint(path)
+
+
+def test_a_checkpoint_without_a_version_is_of_version_1_and_continues(tmp_path):
+    """The version-1 file is read in the names of the current version, with the same arrays, and a simulation
+    continues from it as from its rewrite in the current format, bit for bit."""
+    with np.load(FORMAT_1, allow_pickle=False) as data:
+        written = {k: data[k] for k in data.files}
+    assert "version" not in written and str(written["format"]) == "graindem-checkpoint-1"
+    text, state = read_checkpoint(FORMAT_1)
+    assert set(state) == set(MEMBERS) - {"format", "version", "scenario"}
+    for old, now in (("force_previous", "forces.previous_force"), ("wall_travel", "walls.travel"),
+                     ("dissipation", "ledger.dissipation"), ("pairs.history", "pairs.history")):
+        assert np.array_equal(written[old], state[now])
     assert not np.array_equal(state["particles.ids"], np.arange(12))  # renumbered
     sim = parse_scenario(json.loads(text)).build()
     sim.load_state(state)
@@ -160,3 +191,16 @@ def test_a_checkpoint_of_format_1_continues_as_its_rewrite(tmp_path):
     assert np.array_equal(sim.particles.position, again.particles.position)
     assert np.array_equal(sim.wall_contacts.history, again.wall_contacts.history)
     assert sim.energy_ledger() == again.energy_ledger()
+
+
+def test_a_version_1_checkpoint_without_the_walls_motion_is_refused(tmp_path):
+    """Files of version 1 from before graindem saved the walls' normals, centres and velocities cannot say where
+    the walls are: refused, naming what they lack and the fix."""
+    with np.load(FORMAT_1, allow_pickle=False) as data:
+        members = {k: data[k] for k in data.files if k != "walls.centre"}
+    path = tmp_path / "checkpoint-000010000.npz"
+    with open(path, "wb") as f:
+        np.savez(f, **members)
+    with pytest.raises(InputError, match="it lacks the member walls.centre \\(a checkpoint of format version 1, "
+                                         ".*continue it with the graindem that wrote it\\)"):
+        read_checkpoint(path)

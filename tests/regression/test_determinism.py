@@ -31,8 +31,8 @@ def test_linear_loops_equal_the_extended_ones_on_a_linear_table():
     bit. The tolerance is that of the ledger-free loops below (1e-12 m after 1,500 steps), between the ~1e-15 m
     that such roundings grow to and what a missing or wrong force term would move."""
     sims = [settle.generate(2000).simulation() for _ in range(2)]
-    assert sims[0]._loops == contact_loops(extended=False, ledger=True, parallel=False)
-    sims[1]._loops = contact_loops(extended=True, ledger=True, parallel=False)
+    assert sims[0].forces.loops == contact_loops(extended=False, ledger=True, parallel=False)
+    sims[1].forces.loops = contact_loops(extended=True, ledger=True, parallel=False)
     for sim in sims:
         sim.run(600)
     linear, extended = sims

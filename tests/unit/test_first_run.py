@@ -45,10 +45,10 @@ def test_a_run_without_candidates_does_not_call_the_contact_loops():
     def refuse(*args):
         raise AssertionError("a contact loop was called without candidates")
 
-    sim._loops = ContactLoops(refuse, refuse)
+    sim.forces.loops = ContactLoops(refuse, refuse)
     sim.run(20)
     np.testing.assert_allclose(sim.force[:, 2], -9.81 * particles.mass, rtol=1e-15)
-    assert sim._guard[0, 1] == -1 and sim._wall_guard[0, 1] == -1
+    assert sim.forces.guard[0, 1] == -1 and sim.forces.wall_guard[0, 1] == -1
 
 
 def test_a_few_particles_search_all_pairs_without_the_cell_list(monkeypatch):

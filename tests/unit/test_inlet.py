@@ -63,7 +63,7 @@ def test_inlet_keeps_its_mass_rate_and_places_clear_of_everything():
     # the ledger counts the energy brought in, so its total stays what it was (to the integrator's error)
     ledger = sim.energy_ledger()
     assert ledger["inserted"] > 0.0
-    assert abs(ledger["total"] - sim._energy_start["total"]) < 2e-3 * ledger["inserted"]
+    assert abs(ledger["total"] - sim.books.start["total"]) < 2e-3 * ledger["inserted"]
 
 
 def test_restart_with_an_inlet_is_bit_for_bit(tmp_path):

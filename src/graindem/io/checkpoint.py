@@ -6,9 +6,14 @@ the same simulation even if the scenario file has changed since, and every array
 particles, walls, the current and previous force and torque, the contact lists with their histories and
 states, the neighbour list's reference positions, time, step and the energy ledger's sums.
 
+Every checkpoint says its format version (:data:`VERSION`); the members of each piece of the simulation are
+named ``piece.member`` by the piece (:data:`graindem.simulation.STATE_MEMBERS`). Checkpoints of version 1,
+written before that, are read into the names of the current version.
+
 A file that is not a complete checkpoint (missing, empty, not a zip archive, truncated, without a member the
-next step reads, of another format version) is refused before anything is built: the message says what is
-wrong with it and names the newest complete checkpoint of an earlier step beside it, to restart from instead.
+next step reads, of another format or of a newer version) is refused before anything is built: the message
+says what is wrong with it and names the newest complete checkpoint of an earlier step beside it, to restart
+from instead.
 """
 
 from __future__ import annotations
@@ -24,20 +29,44 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..simulation import STATE_MEMBERS
 from .atomic import replacing
 
-FORMAT = "graindem-checkpoint-1"
+FORMAT = "graindem-checkpoint"
+"""The member ``format`` of every checkpoint (of version 1: ``graindem-checkpoint-1``)."""
+VERSION = 2
+"""The format version this graindem writes, in the member ``version``. Version 1 (no member ``version``)
+named the members of the simulation as one list did before the simulation was taken apart into pieces;
+version 2 names each as ``piece.member`` (:data:`graindem.simulation.STATE_MEMBERS`). Both are read."""
 
-MEMBERS = (
+MEMBERS = ("format", "version", "scenario", *STATE_MEMBERS)
+"""The members every checkpoint of this version holds; besides them only the counters of inlets (``inlet.*``)."""
+
+_VERSION_1_NAMES = {
+    "force": "forces.force", "torque": "forces.torque", "force_previous": "forces.previous_force",
+    "torque_previous": "forces.previous_torque", "reference_position": "neighbors.reference_position",
+    "wall_travel": "walls.travel", "shear": "box.shear", "shear_travel": "box.shear_travel",
+    "energy_ledger": "ledger.kept", "dissipation": "ledger.dissipation", "elastic_energy": "ledger.elastic",
+    "inserted_energy": "ledger.inserted", "wrap_energy": "ledger.wrap", "shear_energy": "ledger.shear",
+}
+"""The members of version 1 that version 2 names otherwise, by their version-1 names; the others keep theirs."""
+
+_VERSION_1_MEMBERS = (
     "format", "scenario",
-    *(f"particles.{k}" for k in ("position", "velocity", "omega", "radius", "mass", "inertia")),
+    *(f"particles.{k}" for k in ("position", "velocity", "omega", "radius", "mass", "inertia", "material", "flags")),
     *(f"{c}.{k}" for c in ("pairs", "wall_contacts") for k in ("index", "history", "state")),
-    "force", "torque", "force_previous", "torque_previous", "reference_position", "wall_travel", "clock",
-    "dissipation", "elastic_energy",
+    "force", "torque", "force_previous", "torque_previous", "reference_position",
+    *(f"walls.{k}" for k in ("point", "normal", "centre", "velocity")), "wall_travel", "clock", "dissipation",
+    "elastic_energy",
 )
-"""The members every checkpoint of this format holds: those that :meth:`Simulation.load_state` reads without
-a default. The others (particle ids, walls, shear, inlets, ...) are absent from checkpoints written before
-graindem had them, and loading fills them in."""
+"""The members of version 1 that this graindem reads it with (a file from before graindem saved the walls'
+normals, centres and velocities lacks some, and is refused)."""
+
+_VERSION_1_LATER = {"reordered_at": -1, "ledger.kept": True, "box.shear": (0.0, 0.0), "box.shear_travel": 0.0,
+                    "ledger.inserted": 0.0, "ledger.wrap": 0.0, "ledger.shear": 0.0}
+"""Members of version 2 that files of version 1 written before graindem had them lack, with what their absence
+meant: never renumbered, with the energy ledger, no shear, no inlet and no wraps (and particles in the order of
+their ids, the ids that the reading gives them)."""
 
 _NAME = re.compile(r"checkpoint-(\d+)\.npz")
 _ZIP_MAGIC = (b"PK\x03\x04", b"PK\x05\x06")  # the first local file header, or the directory of an empty archive
@@ -50,9 +79,10 @@ def checkpoint_name(step: int) -> str:
 
 
 def write_checkpoint(path: str | Path, state: dict[str, np.ndarray], scenario_text: str) -> None:
-    """Write ``state`` (from :meth:`Simulation.state`) and the scenario text atomically to ``path``."""
+    """Write ``state`` (from :meth:`Simulation.state`) and the scenario text atomically to ``path``, in the format
+    of :data:`VERSION`."""
     with replacing(path) as tmp, open(tmp, "wb") as f:
-        np.savez(f, format=np.array(FORMAT), scenario=np.array(scenario_text), **state)
+        np.savez(f, format=np.array(FORMAT), version=np.array(VERSION), scenario=np.array(scenario_text), **state)
         f.flush()
         os.fsync(f.fileno())
 
@@ -66,14 +96,15 @@ def read_checkpoint(path: str | Path) -> tuple[str, dict[str, np.ndarray]]:
 
     Returns
     -------
-    (scenario text (JSON), {member name: array}) without the ``format`` and ``scenario`` members
+    (scenario text (JSON), {member name: array}) without the ``format``, ``version`` and ``scenario`` members,
+    in the names of the current version (:data:`MEMBERS`) whichever version the file is of
 
     Raises
     ------
     InputError
-        if ``path`` is not a complete checkpoint of this format; the message names the file, says what is
-        wrong with it and names the newest complete checkpoint of an earlier step in the same directory (in
-        it, for a directory), if there is one.
+        if ``path`` is not a complete checkpoint of a version this graindem reads; the message names the file,
+        says what is wrong with it and names the newest complete checkpoint of an earlier step in the same
+        directory (in it, for a directory), if there is one.
     """
     path = Path(path)
     try:
@@ -107,22 +138,20 @@ def _read(path: Path) -> tuple[str, dict[str, np.ndarray]]:
         raise _Incomplete(f"it is truncated: it begins as a zip archive, but its {path.stat().st_size} bytes lack "
                           "the directory that ends a complete one") from None
     with data:
-        # the format first: another version may hold members that this one cannot read
-        names = sorted(data.files, key=lambda name: name != "format")
-        arrays = {}
-        for name in names:
-            try:
-                arrays[name] = data[name]
-            except (zipfile.BadZipFile, zlib.error, ValueError, OSError, EOFError) as exc:
-                raise _Incomplete(f"its member {name} cannot be read ({exc})") from None
-            if name == "format" and str(arrays[name]) != FORMAT:
-                raise _Incomplete(f"it was written in another format version, {str(arrays[name])!r}, and this "
-                                  f"graindem reads {FORMAT!r}")
-    missing = [name for name in MEMBERS if name not in arrays]
+        # the format and its version first: another version may hold members that this one cannot read
+        head = {name: _member(data, name) for name in ("format", "version") if name in data.files}
+        version = _version(head) if "format" in head else VERSION
+        arrays = {**head, **{name: _member(data, name) for name in data.files if name not in head}}
+    missing = [name for name in (_VERSION_1_MEMBERS if version == 1 else MEMBERS) if name not in arrays]
     if missing:
         listed = ", ".join(missing[:6]) + (f" and {len(missing) - 6} more" if len(missing) > 6 else "")
-        raise _Incomplete(f"it lacks the member{'s' if len(missing) > 1 else ''} {listed}")
-    del arrays["format"]
+        older = (" (a checkpoint of format version 1, perhaps from a graindem that did not save them yet: continue "
+                 "it with the graindem that wrote it)") if version == 1 else ""
+        raise _Incomplete(f"it lacks the member{'s' if len(missing) > 1 else ''} {listed}{older}")
+    if version == 1:
+        arrays = _from_version_1(arrays)
+    for name in ("format", "version"):
+        arrays.pop(name, None)
     text = str(arrays.pop("scenario"))
     try:
         scenario = json.loads(text)
@@ -131,6 +160,45 @@ def _read(path: Path) -> tuple[str, dict[str, np.ndarray]]:
     if not isinstance(scenario, dict):
         raise _Incomplete("its member scenario is not the JSON text of a scenario")
     return text, arrays
+
+
+def _member(data: np.lib.npyio.NpzFile, name: str) -> np.ndarray:
+    try:
+        return data[name]
+    except (zipfile.BadZipFile, zlib.error, ValueError, OSError, EOFError) as exc:
+        raise _Incomplete(f"its member {name} cannot be read ({exc})") from None
+
+
+def _version(arrays: dict[str, np.ndarray]) -> int:
+    """The format version of a checkpoint from its members ``format`` and ``version``; refuses a file of another
+    format or of a version this graindem does not read."""
+    written = str(arrays["format"])
+    if written == f"{FORMAT}-1" and "version" not in arrays:
+        return 1
+    if written != FORMAT:
+        raise _Incomplete(f"it was written in another format, {written!r}, and this graindem reads {FORMAT!r}")
+    if "version" not in arrays:
+        raise _Incomplete("it lacks the member version")
+    try:
+        version = int(arrays["version"])
+    except (TypeError, ValueError):
+        raise _Incomplete(f"its member version, {arrays['version']!r}, is not a whole number") from None
+    if version > VERSION:
+        raise _Incomplete(f"it is of format version {version}, newer than this graindem reads (1 to {VERSION}): "
+                          "continue it with the graindem that wrote it, or a newer one")
+    if version < 2:  # version 1 has no member version
+        raise _Incomplete(f"its member version, {version}, is not a version that graindem writes")
+    return version
+
+
+def _from_version_1(arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The members of a version-1 checkpoint in the names of the current version, with those that it was
+    written without."""
+    arrays = {_VERSION_1_NAMES.get(name, name): value for name, value in arrays.items()}
+    arrays.setdefault("particles.ids", np.arange(len(arrays["particles.radius"]), dtype=np.int64))
+    for name, meant in _VERSION_1_LATER.items():
+        arrays.setdefault(name, np.array(meant))
+    return arrays
 
 
 def _earlier(path: Path) -> str:

@@ -1,0 +1,225 @@
+"""The forces of a step: the contact loops compiled for the run's parameter table (:func:`kernel_flags`),
+the rows each of their chunks writes (the worst contact for the guards, the energy sums for the ledger), and
+the pools that hold the total force and torque of this step and of the previous one (the contact law reads
+both)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._kernels.adhesion import jkr_separation_overlap
+from ._kernels.contacts import balanced_bounds, contact_loops, rolling_work, worst_contact
+from ._kernels.integrate import total_forces
+from ._kernels.layout import (
+    ALPHA,
+    COHESION,
+    CROSSED_ROW,
+    DISSIPATED_ROLLING,
+    E_STAR,
+    GAMMA_T,
+    MU_ROLL,
+    NENERGY,
+    NGUARD,
+    NHIST,
+    NHIST_ROLLING,
+    NORMAL_HERTZ,
+    NORMAL_MODEL,
+    NREPORT,
+    WALL_WORK,
+    WORK_OF_ADHESION,
+    WORST,
+    WORST_ROW,
+)
+
+if TYPE_CHECKING:
+    from .simulation import Simulation
+
+__all__ = ["Forces", "KernelFlags", "kernel_flags"]
+
+
+class KernelFlags(NamedTuple):
+    """What the contact loops are compiled for and read, from the parameter table (:func:`kernel_flags`)."""
+
+    extended: bool  # some pair has the Hertz-Mindlin law, cohesion or rolling resistance
+    spin: bool  # some tangential dashpot reads the predicted spin
+    rolling: bool  # some pair has rolling resistance
+    history_width: int  # columns of a history row: the rolling columns only with rolling resistance
+    adhesion_range: float  # the largest tension overlap -delta_c at which a JKR contact still holds [m]
+
+
+def kernel_flags(table: NDArray[np.float64], largest_radius: float) -> KernelFlags:
+    """The flags of the contact loops for the parameter ``table``; the adhesion range is taken at R* of the
+    largest sphere (radius [m]) against a plane, the largest R* there is, and is 0 without JKR adhesion."""
+    hertz = table[:, :, NORMAL_MODEL] == NORMAL_HERTZ
+    # only tangential dashpots read the predicted spin: linear ones from gamma_t, Hertz-Mindlin's from alpha
+    spin = bool(np.any(table[:, :, GAMMA_T] > 0.0) or np.any(hertz & (table[:, :, ALPHA] > 0.0)))
+    rolling = bool(np.any(table[:, :, MU_ROLL] > 0.0))
+    # the contact loops compiled without the Hertz-Mindlin law, cohesion and rolling resistance when no pair
+    # has them (the same forces, faster)
+    extended = bool(np.any(hertz) or np.any(table[:, :, COHESION] > 0.0) or rolling)
+    jkr = hertz & (table[:, :, WORK_OF_ADHESION] > 0.0)
+    adhesion_range = max((-jkr_separation_overlap(largest_radius, e_star, w)
+                          for e_star, w in zip(table[:, :, E_STAR][jkr], table[:, :, WORK_OF_ADHESION][jkr],
+                                               strict=True)), default=0.0)
+    return KernelFlags(extended, spin, rolling, NHIST_ROLLING if rolling else NHIST, adhesion_range)
+
+
+def _no_contacts(guard: NDArray[np.float64], energy: NDArray[np.float64]) -> None:
+    """Write into a contact loop's guard and energy rows what the loop writes for a list of no contacts (the
+    loop is not called then): no overlap, no contact holding it, none crossed, no energy."""
+    guard[:, WORST] = 0.0
+    guard[:, WORST_ROW] = -1.0
+    guard[:, CROSSED_ROW] = -1.0
+    energy[:] = 0.0
+
+
+_NO_REPORT = np.empty((0, NREPORT))
+"""What the contact loops get for a report in the steps that do not record one (they do not write it)."""
+
+
+class Forces:
+    """The force evaluation of a simulation of ``n`` particles on ``threads`` threads (one chunk of the
+    contact loops each).
+
+    Attributes
+    ----------
+    flags : :class:`KernelFlags` of the parameter table
+    loops : the pair and wall contact loops compiled for them (:func:`graindem._kernels.contacts.contact_loops`)
+    force_pool, torque_pool : (threads + 1, n, 3) [N], [N m]: one buffer per chunk and one more. After the
+        reduction the total is in slot :attr:`slot`; the slot before it holds the previous total, which the
+        contact law reads, while the next step's chunks write the others
+        (:func:`graindem._kernels.contacts.chunk_buffer`)
+    guard, wall_guard : (threads, NGUARD) the worst contact of each chunk of the pair and wall loops
+    energy, wall_energy : (threads, NENERGY) the energy sums of each chunk [J]
+    last_guard : the worst contacts of the last evaluation, of the pairs and of the walls
+        (:func:`graindem._kernels.contacts.worst_contact`), for :meth:`graindem.guards.Guards.check_contacts`
+    reach : no contact whose gap exceeds this [m] can close within half a step (set by the first half kick)
+    """
+
+    MEMBERS = ("force", "torque", "previous_force", "previous_torque")
+    """What a checkpoint holds of the forces (:meth:`saved`): the totals of this step and the previous one."""
+
+    def __init__(self, threads: int, n: int, flags: KernelFlags, ledger: bool, parallel: bool):
+        self.threads = threads
+        self.parallel = parallel
+        self.flags = flags
+        self.loops = contact_loops(flags.extended, ledger, parallel)
+        self.force_pool = np.zeros((threads + 1, n, 3))
+        self.torque_pool = np.zeros((threads + 1, n, 3))
+        self.slot = 0
+        self.guard = np.zeros((threads, NGUARD))
+        self.wall_guard = np.zeros((threads, NGUARD))
+        self.energy = np.zeros((threads, NENERGY))
+        self.wall_energy = np.zeros((threads, NENERGY))
+        self._bounds = np.zeros(threads + 1, np.int64)  # where each chunk of the pairs begins, and the end
+        self.last_guard = ((0.0, -1, -1), (0.0, -1, -1))  # no contacts until the first evaluation
+        self.reach = 0.0
+
+    @property
+    def force(self) -> NDArray[np.float64]:
+        """(n, 3) the total force on each particle in the last evaluation [N]."""
+        return self.force_pool[self.slot]
+
+    @property
+    def torque(self) -> NDArray[np.float64]:
+        """(n, 3) the total torque on each particle about its centre in the last evaluation [N m]."""
+        return self.torque_pool[self.slot]
+
+    def previous(self) -> int:
+        """The slot of the pools that holds the previous evaluation's totals."""
+        return (self.slot - 1) % self.force_pool.shape[0]
+
+    def listed(self, pairs: int) -> None:
+        """The list of candidate pairs has changed, to ``pairs`` of them: with one thread, they are its one
+        chunk (with more, the chunks are balanced at every evaluation by the pairs' states)."""
+        self._bounds[-1] = pairs
+
+    def evaluate(self, sim: Simulation, correct_timing: bool, record: bool) -> None:
+        """Total force and torque at the current positions of ``sim``; the previous ones are kept (in the
+        pools' slot before the current one) because the contact law reads them. With ``record``, the contact
+        loops also write what each contact did into its list's report (for
+        :meth:`graindem.simulation.Simulation.contacts`). With the ledger, its sums are booked."""
+        p, wl, flags, dt = sim.particles, sim.walls, self.flags, sim.dt
+        f_prev, t_prev = self.force, self.torque
+        self.slot = first = (self.slot + 1) % self.force_pool.shape[0]
+        f_pool, t_pool = self.force_pool, self.torque_pool
+        c = sim.pairs
+        if self.threads > 1:
+            balanced_bounds(c.state, self._bounds)
+        loops = self.loops
+        # a loop without candidates has nothing to do, and a run that never has any (no walls, one particle)
+        # nothing to compile: what it would write for none is written here
+        if len(c.index):
+            loops.pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, sim.inv_mass,
+                              sim.inv_inertia, p.material, sim.table, c.history, c.state, correct_timing, dt,
+                              self.reach, flags.adhesion_range, flags.spin, self._bounds, f_pool, t_pool, first,
+                              self.guard, self.energy, sim.box.period, sim.box.shear, c.live,
+                              c.reporting() if record else _NO_REPORT, record)
+        else:
+            for chunk in range(self.threads):  # the buffers that the pair loop clears and the wall loop adds to
+                f_pool[(first + chunk) % f_pool.shape[0]] = 0.0
+                t_pool[(first + chunk) % t_pool.shape[0]] = 0.0
+            _no_contacts(self.guard, self.energy)
+        c = sim.wall_contacts
+        if len(c.index):
+            loops.wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, sim.inv_mass,
+                              sim.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge,
+                              wl.velocity, wl.omega, wl.centre, wl.material, sim.table, c.history, c.state,
+                              correct_timing, dt, self.reach, flags.adhesion_range, flags.spin, f_pool,
+                              t_pool, first, self.wall_guard, self.wall_energy,
+                              c.reporting() if record else _NO_REPORT, record)
+        else:
+            _no_contacts(self.wall_guard, self.wall_energy)
+        total_forces.pick(self.parallel)(f_pool, t_pool, first, p.mass, sim.inv_mass, sim.gravity)
+        self.last_guard = (worst_contact(self.guard), worst_contact(self.wall_guard))
+        books = sim.books
+        if not books.kept:
+            return
+        energy = (self.energy + self.wall_energy).sum(axis=0)
+        if flags.rolling:
+            # the force loops booked what EPSD springs gave up; here the work of every rolling torque
+            for c in (sim.pairs, sim.wall_contacts):
+                work = rolling_work.pick(self.parallel)
+                dissipated, driven = work(c.index, p.omega, self.torque, sim.inv_inertia, p.material, wl.material,
+                                          wl.omega, sim.table, c.history, c.state, dt, self.threads)
+                energy[DISSIPATED_ROLLING] += dissipated
+                energy[WALL_WORK] += driven
+        books.book(energy)
+
+    def grow(self, weight: NDArray[np.float64]) -> None:
+        """Add particles, whose weights [N] are the rows of ``weight``: they start with it as their force in
+        every slot, and no torque."""
+        slots, n_old, _ = self.force_pool.shape
+        n = n_old + len(weight)
+        force, torque = np.zeros((slots, n, 3)), np.zeros((slots, n, 3))
+        force[:, :n_old] = self.force_pool
+        force[:, n_old:] = weight
+        torque[:, :n_old] = self.torque_pool
+        self.force_pool, self.torque_pool = force, torque
+
+    def permute(self, order: NDArray[np.int64]) -> None:
+        """Renumber the particles of every slot: particle k becomes the one that was ``order[k]``."""
+        self.force_pool[:] = self.force_pool[:, order]
+        self.torque_pool[:] = self.torque_pool[:, order]
+
+    def saved(self) -> dict[str, NDArray]:
+        """This evaluation's and the previous one's totals (:data:`MEMBERS`)."""
+        previous = self.previous()
+        return {"force": self.force, "torque": self.torque,
+                "previous_force": self.force_pool[previous], "previous_torque": self.torque_pool[previous]}
+
+    def load(self, saved: dict[str, NDArray]) -> None:
+        """Continue from a checkpoint's totals, for as many particles as it holds (an inlet may have added
+        some since the start)."""
+        slots, n, _ = self.force_pool.shape
+        if len(saved["force"]) != n:
+            self.force_pool = np.zeros((slots, len(saved["force"]), 3))
+            self.torque_pool = np.zeros((slots, len(saved["force"]), 3))
+        self.slot = 0
+        self.force_pool[0] = saved["force"]
+        self.torque_pool[0] = saved["torque"]
+        self.force_pool[self.previous()] = saved["previous_force"]
+        self.torque_pool[self.previous()] = saved["previous_torque"]
