@@ -29,6 +29,7 @@ import graindem.neighbor.verlet as verlet
 import graindem.simulation as simulation
 from graindem._kernels.contacts import ContactLoops, balanced_bounds
 from graindem._kernels.layout import IDLE
+from graindem._kernels.twins import Twins
 from graindem.experiments import settle
 
 STEP_KERNELS = ((forces, "total_forces"), (simulation, "kick"), (simulation, "drift"), (forces, "balanced_bounds"),
@@ -37,16 +38,23 @@ STEP_KERNELS = ((forces, "total_forces"), (simulation, "kick"), (simulation, "dr
 
 
 def _timed(owner, name: str, label: str, seconds: dict) -> None:
-    """Replace ``owner.name`` by a wrapper that adds its run time to ``seconds[label]``."""
+    """Replace ``owner.name`` by a wrapper that adds its run time to ``seconds[label]`` (a kernel compiled as
+    twins, :mod:`graindem._kernels.twins`, by twins of wrappers)."""
     inner = getattr(owner, name)
+    if isinstance(inner, Twins):
+        setattr(owner, name, Twins(*(_timing(version, label, seconds) for version in inner)))
+    else:
+        setattr(owner, name, _timing(inner, label, seconds))
 
+
+def _timing(inner, label: str, seconds: dict):
     def wrapper(*args, **kwargs):
         start = time.perf_counter()
         result = inner(*args, **kwargs)
         seconds[label] += time.perf_counter() - start
         return result
 
-    setattr(owner, name, wrapper)
+    return wrapper
 
 
 def profile_steps(sim, steps: int) -> dict[str, float]:
