@@ -43,6 +43,10 @@ def is_number(value: Any) -> bool:
 
 
 def check_value(key: Key, value: Any, path: str) -> Any:
+    if hasattr(value, "tolist"):  # numpy arrays and scalars, as Python lists and numbers
+        value = value.tolist()
+    if isinstance(value, tuple):  # the Python API's tuples, as the lists of TOML
+        value = list(value)
     kind = key.kind
     if kind == "float_or_auto" and value == "auto":
         return value

@@ -23,8 +23,10 @@ from .inlet import Inlet
 from .io import atomic_write_text, read_lammps_data, read_particles_csv
 from .keys import Key, check_value, suggest, validate_table
 from .materials import Material
+from .options import OPTION_KEYS, Options
 from .particles import Particles
-from .simulation import INTEGRATORS, Simulation, contact_kinds
+from .simulation import Simulation
+from .timestep import contact_kinds
 from .walls import SHAPES, Walls
 
 __all__ = ["Scenario", "load_scenario", "parse_scenario", "SCHEMA"]
@@ -32,46 +34,13 @@ __all__ = ["Scenario", "load_scenario", "parse_scenario", "SCHEMA"]
 
 SCHEMA: dict[str, dict[str, Key]] = {
     "simulation": {
-        "dimension": Key("int", "2 (centres in the plane z = 0, spin about z) or 3", 3, choices=("2", "3")),
-        "dt": Key("float_or_auto", "time step [s], or 'auto' for t_c/50 of the shortest contact", "auto",
-                  exclusive_minimum=0.0),
         "duration": Key("float", "simulated time [s] (or give steps)", exclusive_minimum=0.0),
         "steps": Key("int", "number of time steps (or give duration)", minimum=0),
-        "gravity": Key("vec3", "gravitational acceleration [m/s^2]", (0.0, 0.0, 0.0)),
-        "integrator": Key("str", "time integration scheme", "velocity_verlet", choices=INTEGRATORS),
-        "correct_contact_timing": Key(
-            "bool", "treat first touch and separation inside a step (second order); false = the LAMMPS scheme",
-            True),
-        "energy_ledger": Key("bool", "book where the energy goes (energy.csv, the ledger of thermo.csv, the energy "
-                                     "guard); false: the same trajectory (to the last bits) with about a tenth less "
-                                     "work in the contact loops of a dense bed, and no energy.csv", True),
-        "allow_unphysical": Key("bool", "log unphysical contacts instead of stopping", False),
-        "allow_large_dt": Key("bool", "accept dt > t_c/3", False),
-        "max_overlap_fraction": Key("float", "stop when an overlap exceeds this fraction of the smaller radius",
-                                    0.5, exclusive_minimum=0.0),
-        "skin": Key("float", "neighbour-list skin [m]; default 0.2 of the smallest radius",
-                    exclusive_minimum=0.0),
-        "max_initial_overlap": Key("float", "refuse particles that overlap at the start by more than this "
-                                            "fraction of the smaller radius", 0.1, minimum=0.0),
         "particles_file": Key("str", "particles from a file, relative to the scenario file: CSV "
                                      "(id,x,y,z,vx,vy,vz,radius,density; .csv or .csv.gz) or a LAMMPS data file "
                                      "of atom_style sphere (.data, .lmp or data.*); added first"),
         "particles_material": Key("str", "name of the [[material]] of the particles of particles_file"),
-        "threads": Key("int", "threads for the contact loops (results are bit-identical between runs with the "
-                              "same number)", 1, minimum=1),
-        "periodic_x": Key("range", "[lo, hi]: periodic along x with period hi - lo [m] (contacts across the "
-                                   "boundary; centres wrapped into [lo, hi) at neighbour rebuilds)"),
-        "periodic_y": Key("range", "[lo, hi]: periodic along y [m]"),
-        "periodic_z": Key("range", "[lo, hi]: periodic along z [m] (3D only)"),
-        "shear_rate": Key("float", "Lees-Edwards simple shear [1/s]: the periodic images along y slide along x, so "
-                                   "that the steady flow is u_x = shear_rate y (needs periodic_x and periodic_y)",
-                          0.0),
-        "portable": Key("bool", "the same bits on every x86-64 CPU (same package versions and threads): kernels for a "
-                                "generic CPU without fast-math, numpy's and libm's baseline versions; graindem run "
-                                "restarts itself so (docs/robustness.md)", False),
-        "reorder_every": Key("int", "renumber the particles along a Morton curve at the first neighbour rebuild "
-                                    "and then at least this many steps apart, for memory locality in flows that "
-                                    "mix (outputs stay in the order of particle ids); 0 = never", 0, minimum=0),
+        **OPTION_KEYS,
     },
     "contact": preset_keys(),
     "particle": {
@@ -232,30 +201,12 @@ class Scenario:
 
     def build(self, allow_unphysical: bool | None = None) -> Simulation:
         """The simulation this scenario describes; ``allow_unphysical`` overrides the scenario's value."""
-        sim = self.simulation
-        return Simulation(
-            self.particles.copy(),
-            self.walls.copy(),
-            self.contact_law(),
-            dt=sim["dt"],
-            gravity=sim["gravity"],
-            dimension=sim["dimension"],
-            integrator=sim["integrator"],
-            correct_contact_timing=sim["correct_contact_timing"],
-            skin=sim["skin"],
-            max_overlap_fraction=sim["max_overlap_fraction"],
-            max_initial_overlap=sim["max_initial_overlap"],
-            allow_unphysical=sim["allow_unphysical"] if allow_unphysical is None else allow_unphysical,
-            allow_large_dt=sim["allow_large_dt"],
-            threads=sim["threads"],
-            periodic=[sim["periodic_x"], sim["periodic_y"], sim["periodic_z"]],
-            expected=_concatenate([inlet.template() for inlet in self.make_inlets()]),
-            wall_displacement=self.wall_displacement,
-            shear_rate=sim["shear_rate"],
-            reorder_every=sim["reorder_every"],
-            energy_ledger=sim["energy_ledger"],
-            portable=sim["portable"],
-        )
+        options = Options.from_table(self.simulation)
+        if allow_unphysical is not None:
+            options = options.replaced(allow_unphysical=allow_unphysical)
+        return Simulation(self.particles.copy(), self.walls.copy(), self.contact_law(), options,
+                          expected=_concatenate([inlet.template() for inlet in self.make_inlets()]),
+                          wall_displacement=self.wall_displacement)
 
     def contact_law(self) -> ContactModel:
         """The contact model of ``[contact]`` (:mod:`graindem.contact.presets`), with the materials and the

@@ -43,19 +43,17 @@ from .ledger import ENERGY_CHECK_EVERY, EnergyLedger
 from .neighbor import VerletList
 from .neighbor.order import morton_order
 from .neighbor.verlet import ALL_PAIRS_UP_TO
+from .options import Options
 from .particles import Particles
 from .portable import require as require_portable
-from .timestep import auto_time_step, check_time_step, contact_kinds, contact_types, expected_impact_speed
+from .timestep import auto_time_step, check_time_step, contact_types, expected_impact_speed
 from .wall_motion import WallMotion
 from .walls import Walls
 
-# contact_kinds lives in graindem.timestep; graindem.scenario imports it from here
-__all__ = ["Simulation", "INTEGRATORS", "STATE_MEMBERS", "contact_kinds"]
+__all__ = ["Simulation", "STATE_MEMBERS"]
 
 _numba_config: Any = numba.config  # Numba sets its settings at run time (from the environment): unseen by mypy
 log = logging.getLogger("graindem")
-
-INTEGRATORS = ("velocity_verlet", "euler", "symplectic_euler")
 
 PARTICLE_MEMBERS = tuple(Particles.__dataclass_fields__)
 """The arrays of the particles that a checkpoint holds: all of them."""
@@ -102,100 +100,44 @@ class Simulation:
     particles : the spheres (modified in place as the simulation runs)
     walls : planes and cylinders (:class:`Walls`), or None; moved and turned in place as they move
     contact : the contact model (:class:`graindem.contact.ContactModel`, e.g. ``contact_model("linear", ...)``)
-    dt : time step [s], or "auto" (t_c / 50 of the shortest contact, :mod:`graindem.timestep`)
-    gravity : body acceleration [m/s^2], shape (3,)
-    dimension : 2 (centres in the plane z = 0, spin about z only) or 3
-    integrator : one of :data:`INTEGRATORS`
-    correct_contact_timing : treat first touch and separation inside a step and give the dashpots the
-        full-step velocity (second order; velocity Verlet only). False reproduces the scheme of LAMMPS,
-        LIGGGHTS and YADE (first order in restitution and contact time).
-    skin : Verlet skin [m]; default 0.1 of the smallest diameter
-    max_overlap_fraction : stop when an overlap exceeds this fraction of the smaller radius
-    max_initial_overlap : refuse a start where particles overlap by more than this fraction of the smaller
-        radius, or a particle's centre lies behind a wall
-    allow_unphysical : log unphysical contacts (overlap too large, centres crossing) instead of stopping
-    allow_large_dt : accept dt > t_c / 3
-    threads : threads for the pair loop (default 1). Results are bit-identical between runs with the same
-        number of threads; a different number sums the contact forces in another order, which changes the
-        last bits (and, in a chaotic granular flow, eventually the trajectories).
+    options : how it runs (:class:`graindem.options.Options`: the time step, gravity, dimension, integrator,
+        contact timing, skin, guards, threads, periodic and Lees-Edwards boundaries, renumbering, the energy
+        ledger, the portable mode, the kernels' version), by default the defaults
     expected : particles that will be added during the run (:meth:`add_particles`, e.g. by an inlet):
         their contacts enter the time step and the derived contact constants
-    periodic : per axis x, y, z either None or (lo, hi) [m]: the box is periodic along that axis with
-        period hi - lo; contacts act across it between nearest images, and centres are wrapped back into
-        [lo, hi) at each neighbour rebuild (in between they may stray out by less than half the skin)
     wall_displacement : {wall index: (times (T,) [s], displacements (T, 3) [m])}: walls whose position is
         given as a table (:class:`graindem.wall_motion.WallMotion`)
-    shear_rate : Lees-Edwards simple shear [1/s]: the images one period up along y slide along x at
-        shear_rate L_y, so that the steady flow is u_x = shear_rate y (needs periodic x and y); the
-        boundary's work is booked in the ledger as ``wall_work``
-    reorder_every : renumber the particles along a Morton curve of the neighbour cells
-        (:func:`graindem.neighbor.order.morton_order`) at the first neighbour rebuild, and then at the first
-        rebuild at least this many steps after the last renumbering; 0 = never. For flows that mix, in which
-        the particles' order decays towards random and the contact loops slow down. The particles keep
-        their ``ids``; ``particles`` and the arrays of this class are in the current order, outputs in the
-        order of ids. Only the order of sums changes (the last bits of the forces).
-    energy_ledger : book where the energy goes (:meth:`energy_ledger`) and stop a run whose total grows (the
-        energy guard); False leaves the ledger's arithmetic out of the contact loops, for runs that read no
-        energies (:class:`graindem.ledger.EnergyLedger`)
-    portable : insist on the portable mode (:mod:`graindem.portable`: the same bits on every x86-64 CPU with the
-        same package versions and threads), which is set when the process starts: refuse to start without it
-    parallel_kernels : use the kernels compiled as parallel regions (True) or their serial twins (False), which
-        give the same bits; by default the parallel ones on several threads or from 4,000 particles
-        (:mod:`graindem._kernels.twins`)
+    settings : options given one by one instead, or changed from ``options`` (``dt=1e-5, gravity=(0, 0, -9.81)``)
     """
 
-    def __init__(
-        self,
-        particles: Particles,
-        walls: Walls | None,
-        contact: ContactModel,
-        *,
-        dt: float | str = "auto",
-        gravity: Iterable[float] = (0.0, 0.0, 0.0),
-        dimension: int = 3,
-        integrator: str = "velocity_verlet",
-        correct_contact_timing: bool = True,
-        skin: float | None = None,
-        max_overlap_fraction: float = 0.5,
-        max_initial_overlap: float = 0.1,
-        allow_unphysical: bool = False,
-        allow_large_dt: bool = False,
-        threads: int | None = None,
-        expected: Particles | None = None,
-        periodic: Iterable | None = None,
-        wall_displacement: dict | None = None,
-        shear_rate: float = 0.0,
-        reorder_every: int = 0,
-        energy_ledger: bool = True,
-        portable: bool = False,
-        parallel_kernels: bool | None = None,
-    ):
-        if portable:
+    def __init__(self, particles: Particles, walls: Walls | None, contact: ContactModel,
+                 options: Options | None = None, *, expected: Particles | None = None,
+                 wall_displacement: dict | None = None, **settings: Any):
+        self.options = (options or Options()).replaced(**settings)
+        """How it runs (:class:`graindem.options.Options`)."""
+        o = self.options
+        if o.portable:
             require_portable("simulation.portable")
-        self.portable = bool(portable)
-        """Whether the run was asked to be portable (the ``portable`` parameter, checked at the start)."""
+        self.portable = o.portable
+        """Whether the run was asked to be portable (checked at the start)."""
         self.particles = particles
         self.walls = walls if walls is not None else Walls.create()
         self.contact = contact
-        self.gravity = np.array(gravity, dtype=np.float64).reshape(3)
-        if dimension not in (2, 3):
-            raise InputError(f"must be 2 or 3, got {dimension!r}", key="dimension")
-        self.dimension = dimension
-        if integrator not in INTEGRATORS:
-            raise InputError(f"must be one of {', '.join(INTEGRATORS)}; got {integrator!r}", key="integrator")
-        self.integrator = integrator
-        self.correct_contact_timing = bool(correct_contact_timing) and integrator == "velocity_verlet"
-        self.books = EnergyLedger(bool(energy_ledger))
-        self.guards = Guards(max_overlap_fraction, allow_unphysical)
+        self.gravity = np.array(o.gravity, dtype=np.float64).reshape(3)
+        self.dimension = o.dimension
+        self.integrator = o.integrator
+        self.correct_contact_timing = o.correct_contact_timing and o.integrator == "velocity_verlet"
+        self.books = EnergyLedger(o.energy_ledger)
+        self.guards = Guards(o.max_overlap_fraction, o.allow_unphysical)
         self.warnings: list[str] = []
-        if dimension == 2:
+        if o.dimension == 2:
             check_planar(particles, self.walls, self.gravity)
 
         everyone = particles if expected is None else particles.concatenate(expected)
         self.impact_speed = expected_impact_speed(everyone, self.gravity)
         self.contact_types = contact_types(everyone, self.walls, contact, self.impact_speed)
-        self.dt = auto_time_step(self.contact_types) if dt == "auto" else float(dt)
-        if (warning := check_time_step(self.dt, self.contact_types, allow_large_dt)) is not None:
+        self.dt = auto_time_step(self.contact_types) if o.dt == "auto" else float(o.dt)
+        if (warning := check_time_step(self.dt, self.contact_types, o.allow_large_dt)) is not None:
             self.warn(warning)
 
         n = len(particles)
@@ -203,29 +145,26 @@ class Simulation:
         self.table = contact.table(n_materials)
         self.inv_mass = particles.inverse_mass
         self.inv_inertia = particles.inverse_inertia
-        self.threads = _resolve_threads(threads)
-        self.parallel_kernels = use_parallel(self.threads, n) if parallel_kernels is None else bool(parallel_kernels)
+        self.threads = _resolve_threads(o.threads)
+        self.parallel_kernels = (use_parallel(self.threads, n) if o.parallel_kernels is None
+                                 else bool(o.parallel_kernels))
         """Whether the run uses the kernels compiled as parallel regions or their serial twins (the
-        ``parallel_kernels`` parameter; by default :func:`graindem._kernels.twins.use_parallel`)."""
+        ``parallel_kernels`` option; by default :func:`graindem._kernels.twins.use_parallel`)."""
         self.forces = Forces(self.threads, n, contact.flags(self.table, float(everyone.radius.max(initial=0.0))),
                              self.books.kept, self.parallel_kernels)
         flags = self.forces.flags
 
         self.wall_motion = WallMotion(self.walls, wall_displacement, particles)
-        if skin is None:
-            skin = 0.2 * float(particles.radius.min()) if n else 1.0
+        skin = o.skin if o.skin is not None else 0.2 * float(particles.radius.min()) if n else 1.0
         cutoff = 2.0 * float(particles.radius.max(initial=0.0)) + skin  # the widest candidate pair [m]
-        self.box = PeriodicBox(periodic, dimension, cutoff, shear_rate)
+        self.box = PeriodicBox(o.periodic, o.dimension, cutoff, o.shear_rate)
         if flags.adhesion_range >= skin:
             raise InputError(
                 f"must exceed the range of the JKR adhesion, {flags.adhesion_range:.4g} m (a formed contact holds "
                 f"until its overlap is -delta_c): set skin to at least {2.0 * flags.adhesion_range:.3g} m",
                 key="simulation.skin")
         self.neighbors = VerletList(skin, self.threads, self.box.lo, self.box.period, self.parallel_kernels)
-        if not (isinstance(reorder_every, (int, np.integer)) and reorder_every >= 0):
-            raise InputError(f"must be a whole number of steps >= 0 (0 = never), got {reorder_every!r}",
-                             key="simulation.reorder_every")
-        self.reorder_every = int(reorder_every)
+        self.reorder_every = o.reorder_every
         self._cell = cutoff  # [m] the side of the cells the renumbering orders
         self._reordered_at = -1  # step of the last renumbering (-1: none yet)
         self.pairs = ContactList.empty(flags.history_width)
@@ -241,7 +180,7 @@ class Simulation:
         compiling.expect(used)
         self._rebuild_neighbors()
         check_start(self.particles, self.walls, self.neighbors.pairs, self.box.period, self.box.shear,
-                    max_initial_overlap)
+                    o.max_initial_overlap)
 
         self.timings = {"neighbors": 0.0, "forces": 0.0, "integration": 0.0}
         """Wall-clock seconds spent in each phase of the steps so far (neighbour rebuilds, contact and body
