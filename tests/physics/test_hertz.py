@@ -41,7 +41,8 @@ def test_quick_verification_suite_passes(tmp_path):
     failed = [(r.name, c.quantity) for r in records for c in r.checks if not c.passed]
     assert not failed
     data = json.loads((tmp_path / "verification.json").read_text())
-    assert {r["name"] for r in data} == {f"T{k}" for k in range(1, 20)} - {"T17"}  # T17: full suite only
+    # the bulk tests T17 and T20-T23 run in the full suite only
+    assert {r["name"] for r in data} == {f"T{k}" for k in (*range(1, 20), 24)} - {"T17"}
     for record in data:
         assert record["passed"] and (tmp_path / record["figure"]).stat().st_size > 10_000
         for check in record["checks"]:
