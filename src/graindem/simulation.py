@@ -74,15 +74,13 @@ STATE_MEMBERS = (
 
 
 def _resolve_threads(threads: int | None) -> int:
-    """Set Numba's thread count. One thread must be set too: otherwise each parallel region wakes idle
-    OpenMP workers, which costs milliseconds per step on small systems (measured: 4 ms for two spheres)."""
-    if threads is None:
-        threads = 1
-    if not isinstance(threads, int) or threads < 1:
-        raise InputError(f"must be a whole number >= 1, got {threads!r}", key="threads")
+    """Set Numba's thread count (``threads`` checked by :class:`graindem.options.Options`; None is one). One
+    thread must be set too: otherwise each parallel region wakes idle OpenMP workers, which costs milliseconds
+    per step on small systems (measured: 4 ms for two spheres)."""
+    threads = 1 if threads is None else threads
     available = _numba_config.NUMBA_NUM_THREADS
     if threads > available:
-        raise InputError(f"{threads} threads asked for, {available} available", key="threads")
+        raise InputError(f"{threads} threads asked for, {available} available", key="simulation.threads")
     numba.set_num_threads(threads)
     return threads
 
