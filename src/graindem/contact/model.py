@@ -52,8 +52,8 @@ class ContactModel:
     normal, damping, tangential, rolling, cohesion : the roles
     materials : the materials that particles and walls refer to by index (laws from elastic constants need them)
     no_tension : clip the total normal force at zero
-    pair_overrides : ``(a, b, ((key, value), ...))`` per material pair: the roles' :data:`Role.OVERRIDES` for that
-        pair (:mod:`graindem.contact.pairs`)
+    pair_overrides : ``(a, b, ((key, value), ...))`` per material pair: values of the roles' :data:`Role.OVERRIDES`
+        for that pair (:meth:`for_pair`)
     """
 
     name: str
