@@ -186,8 +186,8 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
     damping_a = damping_b = tangential_a = tangential_b = 1.0
     if extended and prm[NORMAL_MODEL] != NORMAL_LINEAR:
         spring_mid, spring, stored, damping_a, damping_b, tangential_a, tangential_b, cap_shift, lost = \
-            nonlinear_normal(h, h_mid, h + hdot_pred * dt * a, h + hdot_pred * dt * b, a > -0.5 or b < 0.5, r_i,
-                             r_j, prm, was_active, holds, hist, row)
+            nonlinear_normal(h, h_mid, h + hdot_pred * dt * a, h + hdot_pred * dt * b, r_i, r_j, prm, was_active,
+                             holds, hist, row)
     else:
         kn = prm[KN]
         spring_mid = kn * h_mid
@@ -315,12 +315,11 @@ def contact_force(h, n, v_dash, v_slip, accel_n, inv_m_eff, r_i, r_j, prm, hist,
 # a few per cent, so a table without them gets loops compiled without them (``extended``:
 # :func:`graindem._kernels.contacts.contact_loops`).
 @njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
-def nonlinear_normal(h, h_mid, h_a, h_b, event, r_i, r_j, prm, was_active, holds, hist, row):
+def nonlinear_normal(h, h_mid, h_a, h_b, r_i, r_j, prm, was_active, holds, hist, row):
     """The normal laws beyond the linear spring, by the pair's NORMAL_MODEL, over the active part of the cell,
     [t_n + a dt, t_n + b dt] (:func:`contact_force`): h, h_mid, h_a, h_b the overlap at t_n, at the middle of the
-    active part and at its ends [m]; ``event`` true when a first touch or a separation falls in the cell; r_i, r_j
-    the radii [m] (r_j = 0: a plane); ``was_active``: the contact acted in the last step; ``holds``: it holds at
-    t_n; hist, row: the contact's history row, for laws with memory.
+    active part and at its ends [m]; r_i, r_j the radii [m] (r_j = 0: a plane); ``was_active``: the contact acted
+    in the last step; ``holds``: it holds at t_n; hist, row: the contact's history row, for laws with memory.
 
     Returns (spring force averaged over the active part [N], spring force at t_n [N], elastic energy at t_n [J],
     the two factors of the contact size a [m] that Tsuji damping reads (S_n = 2 E* a_1 a_2^2 in that order for
@@ -348,18 +347,21 @@ def nonlinear_normal(h, h_mid, h_a, h_b, event, r_i, r_j, prm, was_active, holds
             stored = jkr_separation_work(r_eff, e_star, w) if was_active else 0.0
         # Thornton and Yin (1991, Powder Technol. 65:153): sliding at mu |F_n + 2 F_c|
         return spring_mid, spring, stored, a_mid, 1.0, a_mid, 1.0, 3.0 * math.pi * w * r_eff, 0.0
-    # Hertz: cell averages of h^(3/2) (spring) and h^(1/4) (Tsuji dashpot) over the active part; exact for an
-    # overlap linear in time, and at the mid-overlap when no event falls in the cell
+    # Hertz: cell averages of h^(3/2) (spring) and h^(1/4) (Tsuji dashpot) over the active part, exact for an
+    # overlap linear in time. In every cell, not only where first touch or separation falls: h^(1/4) is singular
+    # at h = 0, and the midpoint rule in the cells just after first touch (and before separation) errs by
+    # O(dt^(5/4)) in all, which took restitution down to first order (benchmarks/collision_errors.py). Where the
+    # overlap hardly changes over the cell the exact difference would cancel digits, and there the mid-overlap
+    # value is exact to (span/h)^2 / 128 < 1e-8.
     hm = max(h_mid, 0.0)
     h32 = hm * math.sqrt(hm)
     h14 = math.sqrt(math.sqrt(hm))
-    if event:
-        h_a = max(h_a, 0.0)
-        h_b = max(h_b, 0.0)
-        span = h_b - h_a
-        if abs(span) > 1e-12 * hm:
-            h32 = (h_b**2.5 - h_a**2.5) / (2.5 * span)
-            h14 = (h_b**1.25 - h_a**1.25) / (1.25 * span)
+    h_a = max(h_a, 0.0)
+    h_b = max(h_b, 0.0)
+    span = h_b - h_a
+    if abs(span) > 1e-3 * hm:
+        h32 = (h_b * h_b * math.sqrt(h_b) - h_a * h_a * math.sqrt(h_a)) / (2.5 * span)
+        h14 = (h_b * math.sqrt(math.sqrt(h_b)) - h_a * math.sqrt(math.sqrt(h_a))) / (1.25 * span)
     root_r = math.sqrt(r_eff)
     spring_mid = 4.0 / 3.0 * prm[E_STAR] * root_r * h32
     spring = 4.0 / 3.0 * prm[E_STAR] * root_r * h * math.sqrt(h) if h > 0.0 else 0.0
