@@ -228,8 +228,7 @@ def _dispatch(args: argparse.Namespace) -> int:
         sim = scenario.build()
         print(f"graindem: {args.scenario} is valid: {len(sim.particles)} particles, {len(sim.walls)} walls, "
               f"dt = {sim.dt:.6g} s, {scenario.steps(sim.dt)} steps")
-        for t in sim.contact_types:
-            print(f"  {t.kind}: m_eff = {t.m_eff:.6g} kg, t_c = {t.contact_time:.6g} s, e = {t.restitution:.6g}")
+        _print_time_step(sim)
         return 0
     if args.command == "portable":
         command = args.cmd[1:] if args.cmd[:1] == ["--"] else args.cmd
@@ -244,6 +243,30 @@ def _dispatch(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise InputError(f"cannot run {command[0]!r}: {exc.strerror}", key="portable") from None
     raise AssertionError(args.command)
+
+
+def _print_time_step(sim) -> None:
+    """Per contact type: m_eff, t_c, e, t_c/dt and the predicted relative errors in restitution and contact
+    time at this dt, worst case and averaged over first-touch offsets, of graindem and of the peers'
+    first-order scheme (:func:`graindem.timestep.time_step_table`)."""
+    from .timestep import stability_limit, time_step_table
+
+    if sim.accuracy is not None:
+        a = sim.accuracy
+        print(f"  dt from accuracy = {a.target:g}: {a.dt:.6g} s, set by {a.limited_by} (stability limit "
+              f"{a.stability:.6g} s)")
+    elif sim.contact_types:
+        print(f"  stability limit of a dense packing: {stability_limit(sim.contact_types, sim.dimension):.6g} s")
+    print("  predicted relative errors at this dt (e = restitution, t = contact time; worst over first-touch "
+          "offsets / mean):")
+    print(f"  {'contact':<26}{'law':<15}{'m_eff [kg]':>11}{'t_c [s]':>11}{'e':>7}{'t_c/dt':>8}"
+          f"{'graindem e':>20}{'graindem t':>20}{'first-order e':>20}{'first-order t':>20}")
+    for t, row in zip(sim.contact_types, time_step_table(sim.dt, sim.contact_types), strict=True):
+        cells = "".join(f"{row[f'{s}_{q}_worst']:>10.2g}/{row[f'{s}_{q}_mean']:<9.2g}"
+                        for s in ("graindem", "first_order") for q in ("restitution", "contact_time"))
+        law = t.law if t.tabled else "untabled"
+        print(f"  {t.kind + ' ' + row['materials']:<26}{law:<15}{t.m_eff:>11.4g}{t.contact_time:>11.4g}"
+              f"{t.restitution:>7.3g}{row['N']:>8.3g}{cells}")
 
 
 def _enter_portable_mode(args: argparse.Namespace) -> None:

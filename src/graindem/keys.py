@@ -19,7 +19,7 @@ __all__ = ["Key", "check_value", "is_number", "suggest", "validate_table"]
 
 @dataclass(frozen=True)
 class Key:
-    """One input key: its ``kind`` (float, int, bool, str, list, vec3, float_or_auto, range, names2, table4),
+    """One input key: its ``kind`` (float, int, bool, str, list, vec3, time_step, range, names2, table4),
     what it means with its unit (``doc``), its default, and the bounds and choices its value must keep."""
 
     kind: str
@@ -48,9 +48,11 @@ def check_value(key: Key, value: Any, path: str) -> Any:
     if isinstance(value, tuple):  # the Python API's tuples, as the lists of TOML
         value = list(value)
     kind = key.kind
-    if kind == "float_or_auto" and value == "auto":
+    if kind == "time_step" and value == "auto":
         return value
-    if kind in ("float", "float_or_auto"):
+    if kind == "time_step" and isinstance(value, dict):
+        return _accuracy(value, path)
+    if kind in ("float", "time_step"):
         if not is_number(value):
             raise InputError(f"expected a number, got {value!r}", key=path)
         value = float(value)
@@ -101,6 +103,19 @@ def check_value(key: Key, value: Any, path: str) -> Any:
     if key.maximum is not None and value > key.maximum:
         raise InputError(f"must be <= {key.maximum:g}, got {value!r}", key=path)
     return value
+
+
+def _accuracy(value: dict, path: str) -> dict[str, float]:
+    """A time step given as ``{ accuracy = target }``: the relative error [-] accepted in each collision's
+    restitution and contact time (:func:`graindem.timestep.accuracy_time_step`)."""
+    if set(value) != {"accuracy"}:
+        raise InputError(f"a time step given as a table takes one key, accuracy (the relative error accepted in "
+                         f"restitution and contact time, like {{ accuracy = 1e-3 }}); got {sorted(value)}", key=path)
+    target = value["accuracy"]
+    if not (is_number(target) and 1e-8 <= target <= 0.1):
+        raise InputError(f"accuracy must be a relative error between 1e-8 and 0.1, got {target!r}",
+                         key=f"{path}.accuracy")
+    return {"accuracy": float(target)}
 
 
 def validate_table(data: Any, schema: dict[str, Key], path: str) -> dict[str, Any]:

@@ -25,8 +25,9 @@ AXES = ("periodic_x", "periodic_y", "periodic_z")
 
 OPTION_KEYS: dict[str, Key] = {
     "dimension": Key("int", "2 (centres in the plane z = 0, spin about z) or 3", 3, choices=("2", "3")),
-    "dt": Key("float_or_auto", "time step [s], or 'auto' for t_c/50 of the shortest contact", "auto",
-              exclusive_minimum=0.0),
+    "dt": Key("time_step", "time step [s]; 'auto' for t_c/50 of the shortest contact; or { accuracy = 1e-3 }: the "
+                           "largest step whose collisions err by at most that in restitution and contact time",
+              "auto", exclusive_minimum=0.0),
     "gravity": Key("vec3", "gravitational acceleration [m/s^2]", (0.0, 0.0, 0.0)),
     "integrator": Key("str", "time integration scheme", "velocity_verlet", choices=INTEGRATORS),
     "correct_contact_timing": Key(
@@ -67,7 +68,8 @@ class Options:
 
     Parameters
     ----------
-    dt : time step [s], or "auto" (t_c / 50 of the shortest contact, :mod:`graindem.timestep`)
+    dt : time step [s]; "auto" (t_c / 50 of the shortest contact); or ``{"accuracy": target}``, the largest step
+        whose collisions err by at most ``target`` in restitution and contact time (:mod:`graindem.timestep`)
     gravity : body acceleration [m/s^2], shape (3,)
     dimension : 2 (centres in the plane z = 0, spin about z only) or 3
     integrator : one of :data:`INTEGRATORS`
@@ -106,7 +108,7 @@ class Options:
     """
 
     dimension: int = 3
-    dt: float | str = "auto"
+    dt: float | str | dict = "auto"
     gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     integrator: str = "velocity_verlet"
     correct_contact_timing: bool = True

@@ -16,6 +16,7 @@ first-order schemes kept for the time-step study; they evaluate the dashpots at 
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import time
@@ -46,7 +47,7 @@ from .neighbor.verlet import ALL_PAIRS_UP_TO
 from .options import Options
 from .particles import Particles
 from .portable import require as require_portable
-from .timestep import auto_time_step, check_time_step, contact_types, expected_impact_speed
+from .timestep import accuracy_time_step, auto_time_step, check_time_step, contact_types, expected_impact_speed
 from .wall_motion import WallMotion
 from .walls import Walls
 
@@ -134,8 +135,13 @@ class Simulation:
         everyone = particles if expected is None else particles.concatenate(expected)
         self.impact_speed = expected_impact_speed(everyone, self.gravity)
         self.contact_types = contact_types(everyone, self.walls, contact, self.impact_speed)
-        self.dt = auto_time_step(self.contact_types) if o.dt == "auto" else float(o.dt)
-        if (warning := check_time_step(self.dt, self.contact_types, o.allow_large_dt)) is not None:
+        self.accuracy = (accuracy_time_step(self.contact_types, o.dt["accuracy"], o.dimension)
+                         if isinstance(o.dt, dict) else None)
+        """How ``dt = { accuracy = ... }`` chose the step (:class:`graindem.timestep.AccuracyChoice`), else None."""
+        self.dt = (self.accuracy.dt if self.accuracy is not None
+                   else auto_time_step(self.contact_types) if o.dt == "auto" else float(o.dt))
+        warning = check_time_step(self.dt, self.contact_types, o.allow_large_dt)
+        if warning is not None and self.accuracy is None:  # a chosen accuracy is the answer to the warning
             self.warn(warning)
 
         n = len(particles)
@@ -423,6 +429,7 @@ class Simulation:
             "energy_ledger": self.ledger,
             "portable": self.portable,
             "dt": self.dt,
+            "dt_accuracy": None if self.accuracy is None else dataclasses.asdict(self.accuracy),
             "gravity": self.gravity.tolist(),
             "particles": len(self.particles),
             "walls": len(self.walls),

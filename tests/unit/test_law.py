@@ -73,7 +73,7 @@ def test_the_hertz_spring_and_the_contact_size_it_hands_damping_and_friction():
     prm = law.row()
     h, r = 2e-7, 1e-3
     spring_mid, spring, stored, d1, d2, t1, t2, shift, lost = nonlinear_normal.py_func(
-        h, h, h, h, False, r, r, prm, False, True, np.zeros((1, NHIST)), 0)
+        h, h, h, h, r, r, prm, False, True, np.zeros((1, NHIST)), 0)
     e_star, r_eff = 7e10 / (2.0 * (1.0 - 0.25**2)), 0.5 * r
     assert spring == pytest.approx(4.0 / 3.0 * e_star * math.sqrt(r_eff) * h**1.5, rel=1e-13)
     assert spring_mid == pytest.approx(spring, rel=1e-13) and stored == pytest.approx(0.4 * spring * h, rel=1e-13)
@@ -82,10 +82,25 @@ def test_the_hertz_spring_and_the_contact_size_it_hands_damping_and_friction():
     assert shift == lost == 0.0
 
 
+def test_hertz_cell_averages_are_exact_for_a_linear_overlap():
+    """h^(3/2) and h^(1/4) averaged over the cell in every cell, not at the mid-overlap: h^(1/4) is singular at
+    h = 0, and the midpoint rule there cost the Tsuji dashpot its second order."""
+    prm = contact_model("hertz_mindlin", materials=MATERIALS, restitution=0.8).row()
+    h, r = 2e-7, 1e-3
+    e_star, r_eff = 7e10 / (2.0 * (1.0 - 0.25**2)), 0.5 * r
+    for h_a, h_b in ((0.5 * h, 1.5 * h), (0.0, 2.0 * h), (1.2 * h, 0.8 * h)):
+        mid = 0.5 * (h_a + h_b)
+        spring_mid, _, _, _, d2, *_ = nonlinear_normal.py_func(mid, mid, h_a, h_b, r, r, prm, True, True,
+                                                               np.zeros((1, NHIST)), 0)
+        average_32 = (h_b**2.5 - h_a**2.5) / (2.5 * (h_b - h_a))
+        assert spring_mid == pytest.approx(4.0 / 3.0 * e_star * math.sqrt(r_eff) * average_32, rel=1e-12)
+        assert d2 == pytest.approx((h_b**1.25 - h_a**1.25) / (1.25 * (h_b - h_a)), rel=1e-12)
+
+
 def test_jkr_forms_at_touch_with_eight_ninths_of_the_pull_off_force():
     law = contact_model("hertz_mindlin", materials=MATERIALS, restitution=0.8, work_of_adhesion=0.05)
     r = 1e-3
-    spring_mid, spring, *_ = nonlinear_normal.py_func(0.0, 0.0, 0.0, 0.0, False, r, r, law.row(), False, True,
+    spring_mid, spring, *_ = nonlinear_normal.py_func(0.0, 0.0, 0.0, 0.0, r, r, law.row(), False, True,
                                                       np.zeros((1, NHIST)), 0)
     pull_off = JkrContact(7e10 / (2.0 * (1.0 - 0.25**2)), 0.5 * r, 0.05).pull_off_force
     assert spring == pytest.approx(-8.0 / 9.0 * pull_off, rel=1e-9)

@@ -58,6 +58,7 @@ class Collision:
     velocity : x-velocities [m/s] of sphere 1 and sphere 2 (sphere 1 must approach)
     wall : sphere 1 moves towards the plane x = 0 (velocity[0] < 0) instead of sphere 2
     materials : material rows of sphere 1 and of sphere 2 (or of the wall)
+    tangential : y-velocity of sphere 1 [m/s], for an oblique impact (0: head-on)
     """
 
     contact: ContactModel
@@ -66,6 +67,7 @@ class Collision:
     velocity: tuple[float, float]
     wall: bool = False
     materials: tuple[int, int] = (0, 0)
+    tangential: float = 0.0
 
     @property
     def approach_speed(self) -> float:
@@ -102,13 +104,14 @@ class Collision:
         (default: first touch plus 1.5 analytic contact times), and measure it."""
         r1, r2 = self.radius
         if self.wall:
-            particles = Particles.create([[r1 + gap, 0.0, 0.0]], r1, velocity=[[self.velocity[0], 0.0, 0.0]],
-                                         mass=self.mass[0], material=self.materials[0])
+            particles = Particles.create([[r1 + gap, 0.0, 0.0]], r1,
+                                         velocity=[[self.velocity[0], self.tangential, 0.0]], mass=self.mass[0],
+                                         material=self.materials[0])
             walls = Walls.create([[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]], material=self.materials[1])
         else:
             particles = Particles.create(
                 [[-r1 - 0.5 * gap, 0.0, 0.0], [r2 + 0.5 * gap, 0.0, 0.0]], [r1, r2],
-                velocity=[[self.velocity[0], 0.0, 0.0], [self.velocity[1], 0.0, 0.0]], mass=list(self.mass),
+                velocity=[[self.velocity[0], self.tangential, 0.0], [self.velocity[1], 0.0, 0.0]], mass=list(self.mass),
                 material=list(self.materials),
             )
             walls = None
