@@ -68,8 +68,12 @@ def _parser() -> argparse.ArgumentParser:
     ver.add_argument("--workers", type=int, default=None,
                      help="processes that the bulk tests run their seeds in, one thread each (default 2)")
 
-    ben = sub.add_parser("bench", help="throughput on the settle benchmark, optionally beside LAMMPS")
-    ben.add_argument("--case", default="settle-32000", help="settle-N, N in 2000 8000 32000 128000 512000")
+    ben = sub.add_parser("bench", help="throughput on the settle benchmark, or error against wall time on the "
+                                       "bouncing balls, optionally beside LAMMPS")
+    ben.add_argument("--case", default="settle-32000",
+                     help="settle-N, N in 2000 8000 32000 128000 512000 (throughput); bounce: 1,000 balls bouncing "
+                          "on a plane, the error after 10 bounces against wall time at a series of time steps "
+                          "(with --json, also a PNG of the same name)")
     ben.add_argument("--steps", type=int, default=6000, help="time steps (default 6000)")
     ben.add_argument("--threads", type=int, default=1, choices=(1, 2), help="threads (LAMMPS: MPI ranks)")
     ben.add_argument("--peer", choices=("lammps",), help="run this peer code on the same case, alternating")
@@ -167,6 +171,16 @@ def _dispatch(args: argparse.Namespace) -> int:
 
         if args.portable:
             _enter_portable_mode(args)
+        if args.case == "bounce":
+            from .experiments import bounce
+            from .experiments.bench import peer_executable
+
+            record = bounce.benchmark(bounce.BounceCase(), repeats=args.repeats, lmp=peer_executable(args.peer))
+            print(bounce.format_record(record))
+            if args.json:
+                atomic_write_json(args.json, record)
+                bounce.plot(record, os.path.splitext(args.json)[0] + ".png")
+            return 0
         record = bench(args.case, args.steps, args.threads, args.peer, args.repeats, args.energy_ledger,
                        correct_contact_timing=not args.first_order_timing)
         print(format_record(record))

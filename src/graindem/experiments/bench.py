@@ -143,6 +143,19 @@ def run_lammps(case: settle.SettleCase, steps: int, ranks: int, workdir: Path, l
             "series": {"step": [int(row[0]) for row in thermo], "kinetic_energy": [float(row[2]) for row in thermo]}}
 
 
+def peer_executable(peer: str | None) -> str | None:
+    """The executable of ``--peer`` (None without one), or an error that says how to install it."""
+    if peer is None:
+        return None
+    if peer != "lammps":
+        raise InputError(f"unknown peer {peer!r}; the peer available is lammps", key="--peer")
+    lmp = find_lammps()
+    if lmp is None:
+        raise InputError("LAMMPS is not installed (no 'lmp' on PATH); install it with "
+                         "'apt-get install -y lammps' or run without --peer", key="--peer")
+    return lmp
+
+
 def bench(case_name: str, steps: int, threads: int, peer: str | None, repeats: int,
           energy_ledger: bool = False, correct_contact_timing: bool = True) -> dict:
     """Run graindem (and the peer), alternating, ``repeats`` times; return the JSON record. graindem keeps
@@ -150,18 +163,12 @@ def bench(case_name: str, steps: int, threads: int, peer: str | None, repeats: i
     ``correct_contact_timing`` (:func:`run_graindem`)."""
     options = {"energy_ledger": energy_ledger, "correct_contact_timing": correct_contact_timing}
     if case_name not in CASES:
-        raise InputError(f"unknown case {case_name!r}; choose one of {', '.join(CASES)}", key="--case")
+        raise InputError(f"unknown case {case_name!r}; choose one of {', '.join([*CASES, 'bounce'])}",
+                         key="--case")
     if threads not in (1, 2):
         raise InputError(f"must be 1 or 2, got {threads}", key="--threads")
     n = CASES[case_name]
-    lmp = None
-    if peer is not None:
-        if peer != "lammps":
-            raise InputError(f"unknown peer {peer!r}; the peer available is lammps", key="--peer")
-        lmp = find_lammps()
-        if lmp is None:
-            raise InputError("LAMMPS is not installed (no 'lmp' on PATH); install it with "
-                             "'apt-get install -y lammps' or run without --peer", key="--peer")
+    lmp = peer_executable(peer)
     ours, theirs = [], []
     with tempfile.TemporaryDirectory(prefix="graindem-bench-") as tmp:
         workdir = Path(tmp)
