@@ -151,29 +151,35 @@ def exact_apexes(case: BounceCase) -> tuple[np.ndarray, np.ndarray]:
 def measure_apexes(case: BounceCase, t: np.ndarray, z: np.ndarray, vz: np.ndarray, dt: float
                    ) -> tuple[np.ndarray, np.ndarray]:
     """(heights [m], times [s]) of each ball's apex after bounces 1 ... k from samples at times t (T,) of the
-    centre heights z and vertical velocities vz (T, n) (module docstring). A sample counts as free when the
-    ball is clear of the plane by more than a step's travel; a bounce is a run of samples that are not free."""
+    centre heights z and vertical velocities vz (T, n) (module docstring). A sample is free when the ball is
+    clear of the plane by more than a step's travel; its energy E is constant in a flight, to round-off, and
+    falls by a fifth or so at each bounce, so a new flight begins at each free sample whose E differs from the
+    last free one's by more than 1e-6 (however many samples, if any, fell in the contact)."""
     g = GRAVITY
     clear = z - case.radius > 2.0 * np.abs(vz) * dt + g * dt * dt
+    energy = g * (z - case.radius) + 0.5 * vz * vz
     heights = np.full((case.n, case.bounces), np.nan)
     times = np.full((case.n, case.bounces), np.nan)
     for i in range(case.n):
-        free = clear[:, i]
-        # flight number of each sample: how many contact spells came before it
-        starts = np.flatnonzero(~free[1:] & free[:-1]) + 1
-        flight = np.searchsorted(starts, np.arange(len(t)), side="right")
+        free = np.flatnonzero(clear[:, i])
+        e = energy[free, i]
+        flight = np.concatenate([[0], np.cumsum(np.abs(np.diff(e)) > 1e-6 * e[:-1])])
         for b in range(case.bounces):
-            s = np.flatnonzero(free & (flight == b + 1))
+            s = free[flight == b + 1]
             if s.size:
-                j = s[s.size // 2]
-                heights[i, b] = (g * (z[j, i] - case.radius) + 0.5 * vz[j, i] ** 2) / g
-                times[i, b] = t[j] + vz[j, i] / g
+                heights[i, b] = energy[s[0], i] / g
+                times[i, b] = t[s[0]] + vz[s[0], i] / g
     return heights, times
 
 
-def _every(case: BounceCase, dt: float) -> int:
-    """Steps between samples: at most a third of a contact time, so that no contact falls between samples."""
-    return max(1, int(case.contact_time / (3.0 * dt)))
+SAMPLE_EVERY = 0.01
+"""Seconds between samples of the balls' heights and velocities: a few in every flight (the shortest, after
+the last bounce from the lowest drop, lasts 40 ms), few enough that writing them costs neither code much."""
+
+
+def _every(dt: float) -> int:
+    """Steps between samples."""
+    return max(1, round(SAMPLE_EVERY / dt))
 
 
 def run_graindem(case: BounceCase, steps_per_contact: float, *, correct_contact_timing: bool = True) -> dict:
@@ -185,7 +191,7 @@ def run_graindem(case: BounceCase, steps_per_contact: float, *, correct_contact_
     walls = Walls.create([[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]])
     sim = Simulation(case.particles(), walls, contact, dt=dt, gravity=(0.0, 0.0, -GRAVITY), energy_ledger=False,
                      correct_contact_timing=correct_contact_timing, skin=case.radius)
-    every = _every(case, dt)
+    every = _every(dt)
     chunks = math.ceil(case.duration() / (every * dt))
     t, z, vz = [], [], []
 
@@ -213,7 +219,7 @@ def run_lammps(case: BounceCase, steps_per_contact: float, lmp: str, workdir: Pa
     included as graindem's sampling is)."""
     k_n, gamma_n = case.stiffness
     dt = case.contact_time / steps_per_contact
-    every = _every(case, dt)
+    every = _every(dt)
     steps = math.ceil(case.duration() / (every * dt)) * every
     write_lammps_data(workdir / "lammps.data", case.particles(), (0.0, 0.0, -case.radius),
                       (case.side, case.side, case.radius + case.heights[1] + 2.0 * case.radius),
