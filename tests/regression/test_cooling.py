@@ -54,13 +54,17 @@ def test_fit_and_soft_sphere_estimate():
 def test_wall_time_at():
     points = [(1.0, 0.2), (2.0, 0.05), (4.0, 0.02), (8.0, 0.004)]
     at = cooling.wall_time_at(points, 0.01, 0.002)
-    assert at["kind"] == "value"
+    assert (at["kind"], at["lower"], at["upper"]) == ("value", 4.0, 8.0)
     assert at["seconds"] == pytest.approx(4.0 * 2.0 ** (math.log(0.01 / 0.02) / math.log(0.004 / 0.02)))
     assert cooling.wall_time_at(points, 0.001, 0.002)["kind"] == "below the scatter"
-    assert cooling.wall_time_at(points, 0.003, 0.002) == {"seconds": None, "kind": "not reached"}
-    assert cooling.wall_time_at(points, 0.3, 0.002) == {"seconds": 1.0, "kind": "at most"}
-    # the run that reaches the target is within the scatter: its error counts as the floor, an upper bound
-    assert cooling.wall_time_at(points, 0.01, 0.005)["kind"] == "at most"
+    assert cooling.wall_time_at(points, 0.001, 0.0005)["kind"] == "not reached"
+    assert cooling.wall_time_at(points, 0.3, 0.002) == {"seconds": 1.0, "lower": None, "upper": 1.0, "kind": "at most"}
+    # within the scatter of the target: 0.02 does not miss 0.01 by more than a floor of 0.01
+    at = cooling.wall_time_at(points, 0.01, 0.01)
+    assert (at["kind"], at["lower"], at["upper"]) == ("at most", 2.0, 4.0)
+    # an error above the target but consistent with it bounds the time from above
+    points = [(1.0, 0.2), (2.0, 0.012), (4.0, 0.002)]
+    assert cooling.wall_time_at(points, 0.01, 0.005) == {"seconds": 2.0, "lower": 1.0, "upper": 2.0, "kind": "at most"}
 
 
 def test_graindem_cools_as_haff_and_repeats_itself():
@@ -93,3 +97,19 @@ def test_lammps_from_the_same_start(tmp_path):
     assert np.allclose(ours["temperature"][:half], theirs["temperature"][:half], rtol=2e-3, atol=0.0)
     assert np.allclose(ours["temperature"], theirs["temperature"], rtol=2e-2, atol=0.0)
     assert abs(ours["collisions"] - theirs["collisions"]) <= 0.02 * theirs["collisions"]
+
+
+@pytest.mark.skipif(LMP is None, reason="LAMMPS (lmp) is not installed: apt-get install -y lammps")
+def test_friction_in_both_codes(tmp_path):
+    common = {"n": N, "phi": 0.1, "restitution": 0.9, "mu": 0.5, "steps_per_contact": 20,
+              "duration_collisions": 2.0, "seed": 0, "workdir": tmp_path}
+    theirs = cooling.run_cooling("lammps", **common)
+    ours = cooling.run_cooling("graindem", **common)
+    assert ours["k_t"] == theirs["k_t"] == pytest.approx(2.0 / 7.0 * ours["k_n"])
+    # the tangential springs are not the same arithmetic (graindem's keeps its length as it turns): the two
+    # agree to the differences of their schemes (measured: 4e-3 in T, 3.5 % in the energy dissipated)
+    assert np.allclose(ours["temperature"], theirs["temperature"], rtol=1e-2, atol=0.0)
+    assert ours["energy_dissipated"] == pytest.approx(theirs["energy_dissipated"], rel=0.06)
+    # friction turns the spheres: the translational temperature falls faster than without
+    smooth = cooling.run_cooling("graindem", **{**common, "mu": 0.0})
+    assert ours["tau"] < 0.5 * smooth["tau"]

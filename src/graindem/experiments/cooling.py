@@ -23,8 +23,10 @@ A run (:func:`run_cooling`) samples T at 200 instants in either code (graindem: 
 loop alone (graindem: ``perf_counter`` around the chunks, after the kernels are loaded; LAMMPS: its "Loop
 time"). Collisions are counted in separate runs (``count_collisions``), as contacts that began: graindem
 compares the contacts that act after each step with those of the step before; LAMMPS lists every contact that
-ended (``fix pair/tracker``) and adds those still acting at the end (``compute contact/atom``). Both codes
-neighbour-search with the same skin (R).
+ended (``fix pair/tracker``; ``newton on``, so that a pair across the periodic boundary is held once) and adds
+those still acting at the end (``compute contact/atom``). Both codes neighbour-search with the same skin (R).
+:func:`run_benchmark` runs the whole benchmark for one restitution, :func:`summarise` reads the errors and wall
+times from its runs, :func:`plot` draws them.
 """
 
 from __future__ import annotations
@@ -47,14 +49,17 @@ from ..particles import Particles
 from ..simulation import Simulation
 from .lammps import find_lammps, run_deck
 
-__all__ = ["CoolingCase", "carnahan_starling", "enskog_frequency", "fit_haff", "generate", "haff_time",
-           "run_cooling", "soft_sphere_haff_time", "sonine_a2", "wall_time_at"]
+__all__ = ["CoolingCase", "carnahan_starling", "enskog_frequency", "fit_haff", "format_summary", "generate",
+           "haff_time", "head_on", "plot", "run_benchmark", "run_cooling", "soft_sphere_haff_time", "sonine_a2",
+           "summarise", "wall_time_at"]
 
 RADIUS = 0.5e-3  # [m]
 DENSITY = 2500.0  # [kg/m^3]
 V_RMS = 1.0  # [m/s], sqrt(<|v|^2>) at the start
 FREE_TIMES_PER_CONTACT = 20.0
-"""t_free / t_c at the start: the contact lasts a twentieth of the mean free time."""
+"""t_free / t_c at the start: the contact lasts a twentieth of the mean free time, so that omega_E t_c = 0.05 and
+the soft spheres cool about 5 % more slowly than hard ones at the start, less as they cool: Haff's tau fitted over
+one Haff time comes out about 4 % longer (:func:`soft_sphere_haff_time`)."""
 SKIN = RADIUS  # [m], the neighbour skin of both codes (a dilute gas: a wide skin, few rebuilds)
 SAMPLES = 200
 """Instants at which T is sampled in a run, besides t = 0."""
@@ -415,31 +420,95 @@ def run_cooling(code: str, n: int, phi: float, restitution: float, mu: float, st
     return record
 
 
+def head_on(case: CoolingCase, steps_per_contact: float, correct_contact_timing: bool = True,
+            phases: int = 16) -> dict:
+    """The normal restitution of a head-on collision of two of the gas's spheres under its law, at dt = t_c /
+    steps_per_contact, averaged over where the first touch falls within a step (``phases`` evenly spaced
+    fractions of a step, as the collisions of a gas fall at random). The spheres approach at 1 m/s (the linear
+    law's outcome does not depend on the speed) and e is the speed of separation over that of approach. Returns
+    e averaged, its least and largest value, and the mean of 1 - e^2 over 1 - e0^2: the energy a collision
+    takes against the law's (Haff's tau scales with its inverse)."""
+    dt = case.contact_time / steps_per_contact
+    e = []
+    for phase in np.arange(phases) / phases:
+        gap = dt * (3.0 + phase)  # [m] at 1 m/s: the first touch comes (3 + phase) steps after the start
+        particles = Particles.create([[-RADIUS - 0.5 * gap, 0.0, 0.0], [RADIUS + 0.5 * gap, 0.0, 0.0]], RADIUS,
+                                     velocity=[[0.5, 0.0, 0.0], [-0.5, 0.0, 0.0]], density=DENSITY)
+        sim = Simulation(particles, None, case.contact(), dt=dt, energy_ledger=False,
+                         correct_contact_timing=correct_contact_timing)
+        sim.run(4 + math.ceil(3.0 * steps_per_contact))  # apart by then: a contact lasts steps_per_contact steps
+        e.append(particles.velocity[1, 0] - particles.velocity[0, 0])
+    e = np.array(e)
+    return {"steps_per_contact": steps_per_contact, "correct_contact_timing": correct_contact_timing,
+            "mean": float(e.mean()), "min": float(e.min()), "max": float(e.max()),
+            "dissipation_ratio": float(np.mean(1.0 - e**2) / (1.0 - case.restitution**2))}
+
+
+def run_benchmark(restitution: float, n: int = 8000, phi: float = 0.1, mu: float = 0.0,
+                  steps_per_contact=(5, 10, 20, 40, 80, 160, 400), first_order=(5, 10, 20, 40, 80, 160),
+                  seeds: int = 3, haff_times: float = 1.0, count_duration: float = 3.0, lmp: str | None = None,
+                  on_run=None) -> list[dict]:
+    """Every run of the benchmark for one restitution (:func:`run_cooling` records, in the order run).
+
+    Both codes run seed 0 at each dt = t_c / N of ``steps_per_contact`` (graindem, then LAMMPS, at each N, so
+    that a busy machine slows both alike), graindem also with the peer's first-order scheme at the N of
+    ``first_order``; then seeds 1 .. ``seeds`` - 1 at the finest N in both codes (the reference and the
+    scatter, :func:`summarise`). Each lasts ``haff_times`` Haff times of kinetic theory, 6 / (1 - e^2) free
+    times. Collisions are counted in runs of ``count_duration`` free times at the coarsest and the finest N.
+    ``on_run(record)`` is called after each run (to save or print it)."""
+    import tempfile
+
+    lmp = lmp or find_lammps()
+    common = {"n": n, "phi": phi, "restitution": restitution, "mu": mu, "lmp": lmp}
+    duration = haff_times * 6.0 / (1.0 - restitution**2)
+    finest = max(steps_per_contact)
+    plan = []
+    for steps in sorted(steps_per_contact):
+        plan += [{"code": "graindem", "steps_per_contact": steps, "seed": 0},
+                 {"code": "lammps", "steps_per_contact": steps, "seed": 0}]
+        if steps in first_order:
+            plan.append({"code": "graindem", "steps_per_contact": steps, "seed": 0, "correct_contact_timing": False})
+    plan += [{"code": code, "steps_per_contact": finest, "seed": seed} for seed in range(1, seeds)
+             for code in CODES]
+    plan = [{**p, "duration_collisions": duration} for p in plan]
+    plan += [{"code": code, "steps_per_contact": steps, "seed": 0, "duration_collisions": count_duration,
+              "count_collisions": True} for steps in (min(steps_per_contact), finest) for code in CODES]
+    runs = []
+    with tempfile.TemporaryDirectory(prefix="graindem-cooling-") as tmp:
+        for kwargs in plan:
+            runs.append(run_cooling(**kwargs, **common, workdir=Path(tmp)))
+            if on_run is not None:
+                on_run(runs[-1])
+    return runs
+
+
 def wall_time_at(points: list[tuple[float, float]], target: float, floor: float) -> dict:
     """Wall time [s] a code needs for a relative error ``target`` in tau, from its runs ``points`` (wall time
-    [s], |error|) in the order of increasing steps per contact, when errors below ``floor`` (the statistical
-    scatter) cannot be told from zero.
+    [s], |error|) in the order of increasing steps per contact, when errors are known to within ``floor`` (the
+    statistical scatter: twice the error bar).
 
-    The run that reaches the target is the first from which every finer one stays within it; the time is
-    interpolated linearly in log-log between it and the run before. Returns ``seconds`` and ``kind``: "value";
-    "at most" (an upper bound: the cheapest run is within the target already, or the run that reaches it is
-    below the floor, whose error is taken as the floor); "not reached" (the finest run misses it: None);
-    "below the scatter" (target < floor: None)."""
+    A run misses the target when its error exceeds it by more than the floor, and is consistent with it
+    otherwise. The target is reached at the first run from which no finer run misses it: the time lies between
+    the wall time of the run before (``lower``) and its own (``upper``), and ``seconds`` interpolates linearly in
+    log-log between the two runs' errors, its error taken as at least half the floor (one error bar) and kept
+    within the bracket. ``kind``: "value" (interpolated inside the bracket), "at most" (``upper`` is a bound:
+    the cheapest run is consistent already, or the run that reaches the target has an error above it),
+    "not reached" (the finest run misses it) or "below the scatter" (target < floor)."""
+    none = {"seconds": None, "lower": None, "upper": None}
     if target < floor:
-        return {"seconds": None, "kind": "below the scatter"}
+        return {**none, "kind": "below the scatter"}
     wall = [w for w, _ in points]
     error = [e for _, e in points]
-    within = [k for k in range(len(points)) if all(e <= target for e in error[k:])]
-    if not within:
-        return {"seconds": None, "kind": "not reached"}
-    k = within[0]
+    misses = [k for k, e in enumerate(error) if e > target + floor]
+    k = misses[-1] + 1 if misses else 0
+    if k == len(points):
+        return {**none, "kind": "not reached"}
     if k == 0:
-        return {"seconds": wall[0], "kind": "at most"}
-    below = error[k] < floor
-    e0, e1 = math.log(error[k - 1]), math.log(max(error[k], floor))
-    x = (math.log(target) - e0) / (e1 - e0) if e1 != e0 else 1.0
+        return {"seconds": wall[0], "lower": None, "upper": wall[0], "kind": "at most"}
+    e0, e1 = math.log(error[k - 1]), math.log(max(error[k], 0.5 * floor))
+    x = min(1.0, (math.log(target) - e0) / (e1 - e0)) if e1 < e0 else 1.0
     seconds = math.exp(math.log(wall[k - 1]) + x * (math.log(wall[k]) - math.log(wall[k - 1])))
-    return {"seconds": seconds, "kind": "at most" if below else "value"}
+    return {"seconds": seconds, "lower": wall[k - 1], "upper": wall[k], "kind": "value" if x < 1.0 else "at most"}
 
 
 def series_label(record: dict) -> str:
@@ -511,12 +580,55 @@ def summarise(runs: list[dict], reference_steps: float, targets=(0.01, 0.001)) -
 
 
 def _ratio(theirs: dict, ours: dict) -> dict:
-    """LAMMPS's wall time over graindem's for one target, with what kind of number it is."""
+    """LAMMPS's wall time over graindem's for one target: the ratio of the estimates (``seconds``) and the range
+    that the brackets allow (``lower``, ``upper``; None where a bracket is open)."""
+    kind = f"LAMMPS {theirs['kind']}, graindem {ours['kind']}"
     if theirs["seconds"] is None or ours["seconds"] is None:
-        return {"ratio": None, "kind": f"LAMMPS {theirs['kind']}, graindem {ours['kind']}"}
-    kind = {("value", "value"): "value", ("value", "at most"): "at least",
-            ("at most", "value"): "at most"}.get((theirs["kind"], ours["kind"]), "bounds only")
-    return {"ratio": theirs["seconds"] / ours["seconds"], "kind": kind}
+        return {"ratio": None, "lower": None, "upper": None, "kind": kind}
+    lower = theirs["lower"] / ours["upper"] if theirs["lower"] is not None else None
+    upper = theirs["upper"] / ours["lower"] if ours["lower"] is not None else None
+    return {"ratio": theirs["seconds"] / ours["seconds"], "lower": lower, "upper": upper, "kind": kind}
+
+
+def format_summary(s: dict) -> str:
+    """A summary of :func:`summarise` as text."""
+    lines = [f"e = {s['restitution']:g}, N = {s['particles']}, phi = {s['phi']:g}, run of "
+             f"{s['duration_collisions']:.3g} free times; reference (graindem, {s['reference_steps']:g} steps per "
+             f"contact, {s['tau_at_reference']['graindem']['n']} seeds): tau = {s['tau_reference']:.6e} s",
+             f"  scatter of one run {100 * s['scatter_relative']:.2f} %, error bar {100 * s['error_bar']:.2f} %, "
+             f"floor {100 * s['floor']:.2f} %",
+             f"  kinetic theory (hard spheres) {s['tau_kinetic_theory']:.6e} s: reference "
+             f"{100 * s['reference_over_kinetic_theory']:+.2f} %; soft-sphere estimate "
+             f"{s['tau_soft_sphere_estimate']:.6e} s: {100 * s['reference_over_soft_sphere_estimate']:+.2f} %"]
+    if "lammps_minus_graindem_at_reference" in s:
+        d = s["lammps_minus_graindem_at_reference"]
+        lines.append(f"  LAMMPS - graindem at the reference: {100 * d['relative']:+.2f} % +- {100 * d['sem']:.2f} %")
+    for label, series in s["series"].items():
+        points = ", ".join(f"{p['steps_per_contact']:g}: {100 * p['error']:+.2f} % ({p['wall_seconds']:.1f} s)"
+                           for p in series["points"])
+        lines.append(f"  {label}: {points}")
+        for target, at in series["wall_time_at"].items():
+            value = "" if at["seconds"] is None else f" {at['seconds']:.3g} s (between {_g(at['lower'])} and " \
+                f"{_g(at['upper'])} s)"
+            lines.append(f"    {100 * float(target):g} % error: {at['kind']}{value}")
+    for target, r in s.get("wall_time_ratio_lammps_over_graindem", {}).items():
+        value = "" if r["ratio"] is None else f": {r['ratio']:.3g} (between {_g(r['lower'])} and {_g(r['upper'])})"
+        lines.append(f"  wall time LAMMPS / graindem at {100 * float(target):g} % ({r['kind']}){value}")
+    for row in s.get("head_on", []):
+        lines.append(f"  head-on, {'second' if row['correct_contact_timing'] else 'first'} order, "
+                     f"N = {row['steps_per_contact']:g}: e = {row['mean']:.5f} averaged over the phase "
+                     f"({row['min']:.4f} to {row['max']:.4f}), 1 - e^2 {row['dissipation_ratio']:.4f} of the law's")
+    for label, rows in s["collisions"].items():
+        for c in rows:
+            lines.append(f"  {label} N = {c['steps_per_contact']:g}: {c['collisions']} collisions in "
+                         f"{c['duration_collisions']:g} free times ({c['acting_at_end']} acting at the end), "
+                         f"{c['energy_per_collision']:.5e} J each = {c['energy_per_collision_over_kinetic_theory']:.4f}"
+                         " (1 - e^2) <T>")
+    return "\n".join(lines)
+
+
+def _g(value: float | None) -> str:
+    return "-" if value is None else f"{value:.3g}"
 
 
 STYLES = {"graindem": ("o-", "C0", "graindem (second-order contact timing)"),
@@ -532,6 +644,7 @@ def plot(summaries: list[dict], path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     fig, axes = plt.subplots(1, len(summaries), figsize=(6 * len(summaries), 4.6), constrained_layout=True,
                              squeeze=False)
@@ -553,9 +666,10 @@ def plot(summaries: list[dict], path: Path) -> None:
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_ylim(1e-4, None)
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set(xlabel="wall time of the step loop, one core [s]", ylabel="|tau / tau_ref - 1|",
-               title=f"Haff cooling, e = {s['restitution']:g}, N = {s['particles']}, phi = {s['phi']:g}; "
-                     "label: t_c / dt; filled: tau too long")
+               title=f"Haff cooling, e = {s['restitution']:g}, N = {s['particles']}, phi = {s['phi']:g}\n"
+                     "labels: t_c / dt; filled: tau too long, open: too short")
         ax.legend(fontsize=7)
     save_figure(fig, path)
     plt.close(fig)
