@@ -4,27 +4,24 @@
         [--steps-per-contact 5 10 20 40 80 160 400] [--first-order 5 10 20 40 80 160] [--seeds 3]
         [--haff-times 1] [--count-duration 3] [--out benchmarks/results] [--plot-only]
 
-Runs :func:`graindem.experiments.cooling.run_benchmark` for each restitution (the dt series of both codes and
-of graindem with the peer's first-order scheme, more seeds at the finest dt, the collision counts), measures
-the restitution of a head-on collision in graindem's two schemes averaged over its phase at each dt
-(:func:`graindem.experiments.cooling.head_on`), and writes
-``cooling-N<particles>-e<e>.json`` (every run with its T(t), rewritten after each run, and the summary of
-:func:`graindem.experiments.cooling.summarise`) and ``cooling-N<particles>.png``; ``--plot-only`` redraws the
-figure and the summaries from the JSON files.
+Runs :func:`graindem.experiments.cooling_report.benchmark` (what ``graindem bench --case cooling --peer lammps``
+runs at its defaults) with the options given: for each restitution the dt series of both codes and of graindem
+with the peer's first-order scheme, more seeds at the finest dt, the collision counts, and the restitution of a
+head-on collision in graindem's two schemes averaged over its phase at each dt; it writes
+``cooling-N<particles>-e<e>.json`` (every run with its T(t), rewritten after each run, and the summary) and
+``cooling-N<particles>.png``. ``--plot-only`` prints the summaries and redraws the figure from the JSON files
+(without rerunning the summaries: they are those saved).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import time
 from pathlib import Path
 
-from graindem.experiments import cooling
+from graindem.experiments import cooling_report
 from graindem.experiments.lammps import find_lammps
-from graindem.io.atomic import atomic_write_json
 
 
 def main() -> None:
@@ -45,40 +42,17 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     if find_lammps() is None and not args.plot_only:
         sys.exit("LAMMPS is not installed (no 'lmp' on PATH): apt-get install -y lammps")
+    if not args.plot_only:
+        cooling_report.benchmark(args.restitution, args.particles, args.phi, args.mu, args.steps_per_contact,
+                                 args.first_order, args.seeds, args.haff_times, args.count_duration, out=out,
+                                 report=lambda line: print(line, flush=True))
+        return
     summaries = []
     for e in args.restitution:
-        path = out / f"cooling-N{args.particles}-e{e:g}.json"
-        if args.plot_only:
-            runs = json.loads(path.read_text())["runs"]
-        else:
-            print(f"e = {e:g}:", flush=True)
-            start = time.perf_counter()
-            runs = []
-
-            def save(record: dict, runs=runs, path=path) -> None:
-                # the load of the machine when the run ended: it shares its cores
-                record["load_average"] = os.getloadavg()[0]
-                runs.append(record)
-                atomic_write_json(path, {"runs": runs})
-                label = cooling.series_label(record) + (" (counting)" if "collisions" in record else "")
-                counted = f", {record['collisions']} collisions" if "collisions" in record else ""
-                print(f"  {label:<30} N = {record['steps_per_contact']:>5g} seed {record['seed']}: "
-                      f"tau = {record['tau']:.6e} s, loop {record['loop_seconds']:7.2f} s "
-                      f"({record['particle_steps_per_s']:.3g} particle-steps/s){counted}", flush=True)
-
-            cooling.run_benchmark(e, args.particles, args.phi, args.mu, args.steps_per_contact, args.first_order,
-                                  args.seeds, args.haff_times, args.count_duration, on_run=save)
-            print(f"  ({time.perf_counter() - start:.0f} s)", flush=True)
-        summary = cooling.summarise(runs, max(args.steps_per_contact))
-        # the dissipation of one collision averaged over its phase: noise-free, what the errors in tau follow
-        case = cooling.generate(args.particles, args.phi, e, args.mu)
-        summary["head_on"] = [cooling.head_on(case, steps, timing) for timing in (True, False)
-                              for steps in sorted(args.steps_per_contact)]
-        atomic_write_json(path, {"runs": runs, "summary": summary})
-        summaries.append(summary)
-        print(cooling.format_summary(summary), flush=True)
-    cooling.plot(summaries, out / f"cooling-N{args.particles}.png")
-
+        saved = json.loads((out / f"cooling-N{args.particles}-e{e:g}.json").read_text())
+        summaries.append(saved["summary"])
+        print(cooling_report.format_summary(saved["summary"]))
+    cooling_report.plot(summaries, out / f"cooling-N{args.particles}.png")
 
 if __name__ == "__main__":
     main()

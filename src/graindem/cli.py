@@ -73,7 +73,9 @@ def _parser() -> argparse.ArgumentParser:
     ben.add_argument("--case", default="settle-32000",
                      help="settle-N, N in 2000 8000 32000 128000 512000 (throughput); bounce: 1,000 balls bouncing "
                           "on a plane, the error after 10 bounces against wall time at a series of time steps "
-                          "(with --json, also a PNG of the same name)")
+                          "(with --json, also a PNG of the same name); cooling (with --peer lammps): Haff's law in a "
+                          "granular gas of 8,000 spheres at e = 0.9 and 0.7, the error in tau against wall time, "
+                          "about 16 minutes (with --json, every run and the figure beside it)")
     ben.add_argument("--steps", type=int, default=6000, help="time steps (default 6000)")
     ben.add_argument("--threads", type=int, default=1, choices=(1, 2), help="threads (LAMMPS: MPI ranks)")
     ben.add_argument("--peer", choices=("lammps",), help="run this peer code on the same case, alternating")
@@ -171,6 +173,19 @@ def _dispatch(args: argparse.Namespace) -> int:
 
         if args.portable:
             _enter_portable_mode(args)
+        if args.case == "cooling":
+            from .experiments import cooling_report
+            from .experiments.bench import peer_executable
+
+            if args.peer is None:
+                raise InputError("the cooling benchmark measures both codes' errors against one reference: add "
+                                 "--peer lammps", key="--peer")
+            lmp = peer_executable(args.peer)
+            out = os.path.dirname(os.path.abspath(args.json)) if args.json else None
+            summaries = cooling_report.benchmark(lmp=lmp, out=out, report=lambda line: print(line, flush=True))
+            if args.json:
+                atomic_write_json(args.json, {"summaries": summaries})
+            return 0
         if args.case == "bounce":
             from .experiments import bounce
             from .experiments.bench import peer_executable

@@ -133,3 +133,38 @@ def test_stability_limit_of_a_dense_packing(factor, stable):
     else:
         with pytest.raises(GraindemError):
             sim.run(2000)
+
+
+def _deflection(contact, impact_parameter, dt, offset, timing=True):
+    """Relative y-velocity [m/s] that two spheres of radius 1 mm approaching along x at 1 m/s with
+    ``impact_parameter`` [m] gain from their collision, first touch ``offset`` of a step after a step."""
+    r, speed = 1e-3, 1.0
+    touch = math.sqrt((2.0 * r) ** 2 - impact_parameter**2)  # x-separation of the centres at touch
+    gap = (3.0 + offset) * speed * dt
+    particles = Particles.create([[0.0, 0.0, 0.0], [touch + gap, impact_parameter, 0.0]], r,
+                                 velocity=[[0.5 * speed, 0, 0], [-0.5 * speed, 0, 0]], density=2500.0)
+    sim = Simulation(particles, None, contact, dt=dt, dimension=2, correct_contact_timing=timing,
+                     allow_large_dt=True)
+    sim.run(int((gap + 2.0 * touch) / speed / dt + 2.5 * sim.contact_types[0].contact_time / dt) + 5)
+    return float(sim.particles.velocity[1, 1] - sim.particles.velocity[0, 1])
+
+
+def test_no_grazing_collision_is_lost_at_the_largest_picked_step():
+    """Collisions shorter than a step: at the step that accuracy = 1e-2 picks (about t_c/8), impacts from
+    head-on to grazing deflect the spheres as a converged run does within 3 %, and a contact whose free-flight
+    overlap lasts a small fraction of a step (impact parameter 1 - 1e-9 of the contact distance) is still
+    applied, not dropped: its deflection is off by at most 2e-5 of the approach speed (the peers' scheme,
+    which switches contacts at whole steps, drops it at most offsets)."""
+    contact = contact_model("linear", k_n=1e5, restitution=0.7)
+    dt = _pair_run({"accuracy": 1e-2}, k_n=1e5, restitution=0.7).dt
+    offsets = [k / 6 for k in range(6)]
+    for fraction in (0.5, 0.99, 0.9999):
+        b = fraction * 2e-3
+        reference = _deflection(contact, b, dt / 40.0, 0.0)
+        for off in offsets:
+            assert _deflection(contact, b, dt, off) == pytest.approx(reference, rel=0.03), (fraction, off)
+    b = (1.0 - 1e-9) * 2e-3
+    grazing = [_deflection(contact, b, dt, off) for off in offsets]
+    assert all(d > 0.0 for d in grazing)
+    assert max(grazing) < 2e-5
+    assert sum(_deflection(contact, b, dt, off, timing=False) == 0.0 for off in offsets) >= 3

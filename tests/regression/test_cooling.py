@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from graindem.experiments import cooling
+from graindem.experiments import cooling, cooling_report
 from graindem.experiments.lammps import find_lammps
 
 LMP = find_lammps()
@@ -53,18 +53,20 @@ def test_fit_and_soft_sphere_estimate():
 
 def test_wall_time_at():
     points = [(1.0, 0.2), (2.0, 0.05), (4.0, 0.02), (8.0, 0.004)]
-    at = cooling.wall_time_at(points, 0.01, 0.002)
+    at = cooling_report.wall_time_at(points, 0.01, 0.002)
     assert (at["kind"], at["lower"], at["upper"]) == ("value", 4.0, 8.0)
     assert at["seconds"] == pytest.approx(4.0 * 2.0 ** (math.log(0.01 / 0.02) / math.log(0.004 / 0.02)))
-    assert cooling.wall_time_at(points, 0.001, 0.002)["kind"] == "below the scatter"
-    assert cooling.wall_time_at(points, 0.001, 0.0005)["kind"] == "not reached"
-    assert cooling.wall_time_at(points, 0.3, 0.002) == {"seconds": 1.0, "lower": None, "upper": 1.0, "kind": "at most"}
+    assert cooling_report.wall_time_at(points, 0.001, 0.002)["kind"] == "below the scatter"
+    assert cooling_report.wall_time_at(points, 0.001, 0.0005)["kind"] == "not reached"
+    assert cooling_report.wall_time_at(points, 0.3, 0.002) == {"seconds": 1.0, "lower": None, "upper": 1.0,
+                                                                "kind": "at most"}
     # within the scatter of the target: 0.02 does not miss 0.01 by more than a floor of 0.01
-    at = cooling.wall_time_at(points, 0.01, 0.01)
+    at = cooling_report.wall_time_at(points, 0.01, 0.01)
     assert (at["kind"], at["lower"], at["upper"]) == ("at most", 2.0, 4.0)
     # an error above the target but consistent with it bounds the time from above
     points = [(1.0, 0.2), (2.0, 0.012), (4.0, 0.002)]
-    assert cooling.wall_time_at(points, 0.01, 0.005) == {"seconds": 2.0, "lower": 1.0, "upper": 2.0, "kind": "at most"}
+    assert cooling_report.wall_time_at(points, 0.01, 0.005) == {"seconds": 2.0, "lower": 1.0, "upper": 2.0,
+                                                                 "kind": "at most"}
 
 
 def test_graindem_cools_as_haff_and_repeats_itself():

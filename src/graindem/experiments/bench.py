@@ -163,7 +163,7 @@ def bench(case_name: str, steps: int, threads: int, peer: str | None, repeats: i
     ``correct_contact_timing`` (:func:`run_graindem`)."""
     options = {"energy_ledger": energy_ledger, "correct_contact_timing": correct_contact_timing}
     if case_name not in CASES:
-        raise InputError(f"unknown case {case_name!r}; choose one of {', '.join([*CASES, 'bounce'])}",
+        raise InputError(f"unknown case {case_name!r}; choose one of {', '.join([*CASES, 'bounce', 'cooling'])}",
                          key="--case")
     if threads not in (1, 2):
         raise InputError(f"must be 1 or 2, got {threads}", key="--threads")

@@ -25,8 +25,8 @@ time"). Collisions are counted in separate runs (``count_collisions``), as conta
 compares the contacts that act after each step with those of the step before; LAMMPS lists every contact that
 ended (``fix pair/tracker``; ``newton on``, so that a pair across the periodic boundary is held once) and adds
 those still acting at the end (``compute contact/atom``). Both codes neighbour-search with the same skin (R).
-:func:`run_benchmark` runs the whole benchmark for one restitution, :func:`summarise` reads the errors and wall
-times from its runs, :func:`plot` draws them.
+:func:`run_benchmark` runs the whole benchmark for one restitution; :mod:`graindem.experiments.cooling_report`
+reads the errors and wall times from its runs and draws them.
 """
 
 from __future__ import annotations
@@ -43,15 +43,14 @@ import numpy as np
 from .. import analytic
 from .._kernels.layout import IDLE
 from ..contact import ContactModel, contact_model
-from ..io import save_figure, write_lammps_data
+from ..io import write_lammps_data
 from ..observers import Observer
 from ..particles import Particles
 from ..simulation import Simulation
 from .lammps import find_lammps, run_deck
 
-__all__ = ["CoolingCase", "carnahan_starling", "enskog_frequency", "fit_haff", "format_summary", "generate",
-           "haff_time", "head_on", "plot", "run_benchmark", "run_cooling", "soft_sphere_haff_time", "sonine_a2",
-           "summarise", "wall_time_at"]
+__all__ = ["CODES", "CoolingCase", "carnahan_starling", "enskog_frequency", "fit_haff", "generate", "haff_time",
+           "head_on", "run_benchmark", "run_cooling", "series_label", "soft_sphere_haff_time", "sonine_a2"]
 
 RADIUS = 0.5e-3  # [m]
 DENSITY = 2500.0  # [kg/m^3]
@@ -366,8 +365,7 @@ def _run_lammps(case: CoolingCase, dt: float, steps: int, every: int, workdir: P
 
 def run_cooling(code: str, n: int, phi: float, restitution: float, mu: float, steps_per_contact: float,
                 duration_collisions: float, seed: int, workdir: Path | None = None, *,
-                correct_contact_timing: bool = True, count_collisions: bool = False, samples: int = SAMPLES,
-                lmp: str | None = None) -> dict:
+                correct_contact_timing: bool = True, count_collisions: bool = False, lmp: str | None = None) -> dict:
     """One run of the cooling gas in ``code`` ("graindem" or "lammps"): n spheres at solid fraction phi from
     ``seed``, restitution e, friction mu, dt = t_c / steps_per_contact, for ``duration_collisions`` mean free
     times of the start (about as many collisions per sphere at the initial rate; fewer as the gas cools).
@@ -388,7 +386,7 @@ def run_cooling(code: str, n: int, phi: float, restitution: float, mu: float, st
     if code not in CODES:
         raise ValueError(f"unknown code {code!r}; choose one of {', '.join(CODES)}")
     case = generate(n, phi, restitution, mu, seed)
-    dt, steps, every = _steps(case, steps_per_contact, duration_collisions, samples)
+    dt, steps, every = _steps(case, steps_per_contact, duration_collisions, SAMPLES)
     if code == "graindem":
         out = _run_graindem(case, dt, steps, every, correct_contact_timing, count_collisions)
     else:
@@ -482,194 +480,9 @@ def run_benchmark(restitution: float, n: int = 8000, phi: float = 0.1, mu: float
     return runs
 
 
-def wall_time_at(points: list[tuple[float, float]], target: float, floor: float) -> dict:
-    """Wall time [s] a code needs for a relative error ``target`` in tau, from its runs ``points`` (wall time
-    [s], |error|) in the order of increasing steps per contact, when errors are known to within ``floor`` (the
-    statistical scatter: twice the error bar).
-
-    A run misses the target when its error exceeds it by more than the floor, and is consistent with it
-    otherwise. The target is reached at the first run from which no finer run misses it: the time lies between
-    the wall time of the run before (``lower``) and its own (``upper``), and ``seconds`` interpolates linearly in
-    log-log between the two runs' errors, its error taken as at least half the floor (one error bar) and kept
-    within the bracket. ``kind``: "value" (interpolated inside the bracket), "at most" (``upper`` is a bound:
-    the cheapest run is consistent already, or the run that reaches the target has an error above it),
-    "not reached" (the finest run misses it) or "below the scatter" (target < floor)."""
-    none = {"seconds": None, "lower": None, "upper": None}
-    if target < floor:
-        return {**none, "kind": "below the scatter"}
-    wall = [w for w, _ in points]
-    error = [e for _, e in points]
-    misses = [k for k, e in enumerate(error) if e > target + floor]
-    k = misses[-1] + 1 if misses else 0
-    if k == len(points):
-        return {**none, "kind": "not reached"}
-    if k == 0:
-        return {"seconds": wall[0], "lower": None, "upper": wall[0], "kind": "at most"}
-    e0, e1 = math.log(error[k - 1]), math.log(max(error[k], 0.5 * floor))
-    x = min(1.0, (math.log(target) - e0) / (e1 - e0)) if e1 < e0 else 1.0
-    seconds = math.exp(math.log(wall[k - 1]) + x * (math.log(wall[k]) - math.log(wall[k - 1])))
-    return {"seconds": seconds, "lower": wall[k - 1], "upper": wall[k], "kind": "value" if x < 1.0 else "at most"}
-
-
 def series_label(record: dict) -> str:
     """The name of the series a run belongs to: "lammps", "graindem", or "graindem-first-order" (graindem with
     the peer's scheme, ``correct_contact_timing = False``)."""
     if record["code"] == "graindem" and not record["correct_contact_timing"]:
         return "graindem-first-order"
     return record["code"]
-
-
-def summarise(runs: list[dict], reference_steps: float, targets=(0.01, 0.001)) -> dict:
-    """The benchmark's numbers for one restitution from its ``runs`` (records of :func:`run_cooling`; the dt
-    series of each code from seed 0, more seeds at ``reference_steps`` steps per contact).
-
-    The reference tau is the mean over graindem's seeds at the reference steps; the scatter s of one run's tau
-    is the standard deviation pooled over both codes' seeds there (:class:`graindem.experiments.seeds.Spread`).
-    Each run's error is tau / tau_ref - 1 with the error bar ``s sqrt(1 + 1/k)`` (its own scatter and that of
-    the mean of k seeds); errors below twice that bar are taken as unresolved (:func:`wall_time_at`).
-    """
-    from .seeds import Spread
-
-    timed = [r for r in runs if "collisions" not in r]
-    at_reference = {}
-    for label in ("graindem", "lammps"):
-        taus = [r["tau"] for r in timed if series_label(r) == label and r["steps_per_contact"] == reference_steps]
-        if len(taus) >= 2:
-            at_reference[label] = Spread.of(taus)
-    reference = at_reference["graindem"]
-    scatter = Spread.pooled_std(list(at_reference.values()))
-    bar = scatter / reference.mean * math.sqrt(1.0 + 1.0 / reference.n)
-    first = timed[0]
-    out = {
-        "restitution": first["restitution"], "particles": first["particles"], "phi": first["phi"],
-        "mu": first["mu"], "duration_collisions": first["duration_collisions"], "reference_steps": reference_steps,
-        "tau_reference": reference.mean, "tau_at_reference": {k: v.as_dict() for k, v in at_reference.items()},
-        "scatter_relative": scatter / reference.mean, "error_bar": bar, "floor": 2.0 * bar,
-        "tau_kinetic_theory": first["tau_kinetic_theory"],
-        "tau_soft_sphere_estimate": first["tau_soft_sphere_estimate"],
-        "reference_over_kinetic_theory": reference.mean / first["tau_kinetic_theory"] - 1.0,
-        "reference_over_soft_sphere_estimate": reference.mean / first["tau_soft_sphere_estimate"] - 1.0,
-        "series": {}, "collisions": {},
-    }
-    if "lammps" in at_reference:
-        lammps = at_reference["lammps"]
-        out["lammps_minus_graindem_at_reference"] = {"relative": lammps.mean / reference.mean - 1.0,
-                                                     "sem": reference.sem_of_difference(lammps) / reference.mean}
-    for label in ("graindem", "graindem-first-order", "lammps"):
-        rows = sorted((r for r in timed if series_label(r) == label and r["seed"] == 0),
-                      key=lambda r: r["steps_per_contact"])
-        if not rows:
-            continue
-        points = [{"steps_per_contact": r["steps_per_contact"], "wall_seconds": r["loop_seconds"],
-                   "tau": r["tau"], "error": r["tau"] / reference.mean - 1.0,
-                   "particle_steps_per_s": r["particle_steps_per_s"]} for r in rows]
-        pairs = [(p["wall_seconds"], abs(p["error"])) for p in points]
-        out["series"][label] = {"points": points,
-                                "wall_time_at": {f"{t:g}": wall_time_at(pairs, t, 2.0 * bar) for t in targets}}
-    ours, theirs = out["series"].get("graindem"), out["series"].get("lammps")
-    if ours and theirs:
-        out["wall_time_ratio_lammps_over_graindem"] = {
-            key: _ratio(theirs["wall_time_at"][key], ours["wall_time_at"][key]) for key in ours["wall_time_at"]}
-    for r in runs:
-        if "collisions" in r:
-            out["collisions"].setdefault(series_label(r), []).append(
-                {k: r[k] for k in ("steps_per_contact", "steps", "collisions", "acting_at_end", "energy_dissipated",
-                                   "elastic_at_end", "energy_per_collision",
-                                   "energy_per_collision_over_kinetic_theory", "duration_collisions")})
-    return out
-
-
-def _ratio(theirs: dict, ours: dict) -> dict:
-    """LAMMPS's wall time over graindem's for one target: the ratio of the estimates (``seconds``) and the range
-    that the brackets allow (``lower``, ``upper``; None where a bracket is open)."""
-    kind = f"LAMMPS {theirs['kind']}, graindem {ours['kind']}"
-    if theirs["seconds"] is None or ours["seconds"] is None:
-        return {"ratio": None, "lower": None, "upper": None, "kind": kind}
-    lower = theirs["lower"] / ours["upper"] if theirs["lower"] is not None else None
-    upper = theirs["upper"] / ours["lower"] if ours["lower"] is not None else None
-    return {"ratio": theirs["seconds"] / ours["seconds"], "lower": lower, "upper": upper, "kind": kind}
-
-
-def format_summary(s: dict) -> str:
-    """A summary of :func:`summarise` as text."""
-    lines = [f"e = {s['restitution']:g}, N = {s['particles']}, phi = {s['phi']:g}, run of "
-             f"{s['duration_collisions']:.3g} free times; reference (graindem, {s['reference_steps']:g} steps per "
-             f"contact, {s['tau_at_reference']['graindem']['n']} seeds): tau = {s['tau_reference']:.6e} s",
-             f"  scatter of one run {100 * s['scatter_relative']:.2f} %, error bar {100 * s['error_bar']:.2f} %, "
-             f"floor {100 * s['floor']:.2f} %",
-             f"  kinetic theory (hard spheres) {s['tau_kinetic_theory']:.6e} s: reference "
-             f"{100 * s['reference_over_kinetic_theory']:+.2f} %; soft-sphere estimate "
-             f"{s['tau_soft_sphere_estimate']:.6e} s: {100 * s['reference_over_soft_sphere_estimate']:+.2f} %"]
-    if "lammps_minus_graindem_at_reference" in s:
-        d = s["lammps_minus_graindem_at_reference"]
-        lines.append(f"  LAMMPS - graindem at the reference: {100 * d['relative']:+.2f} % +- {100 * d['sem']:.2f} %")
-    for label, series in s["series"].items():
-        points = ", ".join(f"{p['steps_per_contact']:g}: {100 * p['error']:+.2f} % ({p['wall_seconds']:.1f} s)"
-                           for p in series["points"])
-        lines.append(f"  {label}: {points}")
-        for target, at in series["wall_time_at"].items():
-            value = "" if at["seconds"] is None else f" {at['seconds']:.3g} s (between {_g(at['lower'])} and " \
-                f"{_g(at['upper'])} s)"
-            lines.append(f"    {100 * float(target):g} % error: {at['kind']}{value}")
-    for target, r in s.get("wall_time_ratio_lammps_over_graindem", {}).items():
-        value = "" if r["ratio"] is None else f": {r['ratio']:.3g} (between {_g(r['lower'])} and {_g(r['upper'])})"
-        lines.append(f"  wall time LAMMPS / graindem at {100 * float(target):g} % ({r['kind']}){value}")
-    for row in s.get("head_on", []):
-        lines.append(f"  head-on, {'second' if row['correct_contact_timing'] else 'first'} order, "
-                     f"N = {row['steps_per_contact']:g}: e = {row['mean']:.5f} averaged over the phase "
-                     f"({row['min']:.4f} to {row['max']:.4f}), 1 - e^2 {row['dissipation_ratio']:.4f} of the law's")
-    for label, rows in s["collisions"].items():
-        for c in rows:
-            lines.append(f"  {label} N = {c['steps_per_contact']:g}: {c['collisions']} collisions in "
-                         f"{c['duration_collisions']:g} free times ({c['acting_at_end']} acting at the end), "
-                         f"{c['energy_per_collision']:.5e} J each = {c['energy_per_collision_over_kinetic_theory']:.4f}"
-                         " (1 - e^2) <T>")
-    return "\n".join(lines)
-
-
-def _g(value: float | None) -> str:
-    return "-" if value is None else f"{value:.3g}"
-
-
-STYLES = {"graindem": ("o-", "C0", "graindem (second-order contact timing)"),
-          "graindem-first-order": ("^:", "C2", "graindem, the peer's first-order scheme"),
-          "lammps": ("s--", "C3", "LAMMPS gran/hooke/history")}
-
-
-def plot(summaries: list[dict], path: Path) -> None:
-    """|error in tau| against the wall time of the step loop, one panel per restitution, every run labelled
-    with its steps per contact (filled markers: tau above the reference, open: below); the band is the
-    statistical floor (twice the error bar), below which an error cannot be told from zero."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import matplotlib.ticker
-
-    fig, axes = plt.subplots(1, len(summaries), figsize=(6 * len(summaries), 4.6), constrained_layout=True,
-                             squeeze=False)
-    for ax, s in zip(axes[0], summaries, strict=True):
-        for label, series in s["series"].items():
-            style, colour, name = STYLES[label]
-            wall = [p["wall_seconds"] for p in series["points"]]
-            error = [max(abs(p["error"]), 1e-5) for p in series["points"]]
-            ax.errorbar(wall, error, yerr=s["error_bar"], fmt=style, color=colour, mfc="none", capsize=2,
-                        label=name)
-            above = [k for k, p in enumerate(series["points"]) if p["error"] > 0.0]
-            ax.plot([wall[k] for k in above], [error[k] for k in above], style[0], color=colour)
-            for w, e, p in zip(wall, error, series["points"], strict=True):
-                ax.annotate(f"{p['steps_per_contact']:g}", (w, e), textcoords="offset points", xytext=(4, 3),
-                            fontsize=7, color=colour)
-        ax.axhspan(1e-5, s["floor"], color="0.85", label="statistical floor (2 error bars)")
-        for target in (0.01, 0.001):
-            ax.axhline(target, color="0.4", lw=0.8, ls=":")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_ylim(1e-4, None)
-        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.set(xlabel="wall time of the step loop, one core [s]", ylabel="|tau / tau_ref - 1|",
-               title=f"Haff cooling, e = {s['restitution']:g}, N = {s['particles']}, phi = {s['phi']:g}\n"
-                     "labels: t_c / dt; filled: tau too long, open: too short")
-        ax.legend(fontsize=7)
-    save_figure(fig, path)
-    plt.close(fig)
