@@ -58,7 +58,8 @@ class Collision:
     velocity : x-velocities [m/s] of sphere 1 and sphere 2 (sphere 1 must approach)
     wall : sphere 1 moves towards the plane x = 0 (velocity[0] < 0) instead of sphere 2
     materials : material rows of sphere 1 and of sphere 2 (or of the wall)
-    tangential : y-velocity of sphere 1 [m/s], for an oblique impact (0: head-on)
+    tangential : y-velocity of sphere 1 [m/s], for an oblique impact (0: head-on); it starts behind by the way it
+        travels until first touch, so that the centres are in line along x at touch whatever the gap
     """
 
     contact: ContactModel
@@ -103,14 +104,15 @@ class Collision:
         """Run the collision from a surface gap ``gap`` [m] with time step ``dt`` [s], until ``duration``
         (default: first touch plus 1.5 analytic contact times), and measure it."""
         r1, r2 = self.radius
+        lag = -self.tangential * gap / self.approach_speed  # y of sphere 1 at the start [m]
         if self.wall:
-            particles = Particles.create([[r1 + gap, 0.0, 0.0]], r1,
+            particles = Particles.create([[r1 + gap, lag, 0.0]], r1,
                                          velocity=[[self.velocity[0], self.tangential, 0.0]], mass=self.mass[0],
                                          material=self.materials[0])
             walls = Walls.create([[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]], material=self.materials[1])
         else:
             particles = Particles.create(
-                [[-r1 - 0.5 * gap, 0.0, 0.0], [r2 + 0.5 * gap, 0.0, 0.0]], [r1, r2],
+                [[-r1 - 0.5 * gap, lag, 0.0], [r2 + 0.5 * gap, 0.0, 0.0]], [r1, r2],
                 velocity=[[self.velocity[0], self.tangential, 0.0], [self.velocity[1], 0.0, 0.0]], mass=list(self.mass),
                 material=list(self.materials),
             )

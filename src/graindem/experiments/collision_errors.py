@@ -23,6 +23,7 @@ the masses therefore do not enter the table. ``python benchmarks/collision_error
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -31,7 +32,7 @@ from ..materials import Material
 from .collision import Collision
 
 __all__ = ["LAWS", "N_GRID", "OFFSETS", "RESTITUTIONS", "PROMISE_OFFSETS", "collision_for", "error_table", "measure",
-           "outcome", "promise"]
+           "Outcome", "outcome", "promise"]
 
 LAWS = ("linear", "hertz_mindlin")
 RESTITUTIONS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99)
@@ -69,13 +70,21 @@ def _crossing(d: np.ndarray, w: np.ndarray, reach: float, later: bool) -> float:
     return (-b - root) / (2.0 * a) if later else (-b + root) / (2.0 * a)
 
 
-def outcome(collision: Collision, n: float, offset: float, *, correct_timing: bool = True) -> tuple[float, float]:
-    """(restitution, contact time [s]) of ``collision`` run at dt = t_c / n, the first touch ``offset`` of a
-    step after a step's start along the line of approach. Both from the free flights (module docstring): the
-    touch where the incoming straight flights bring the surfaces together, the separation where the outgoing
-    ones, extrapolated back, had them apart, and the restitution the separation speed along the line of
-    centres there over the approach speed along it at touch (the line turns during an oblique impact of two
-    spheres)."""
+class Outcome(NamedTuple):
+    """What a collision run measured (:func:`outcome`)."""
+
+    restitution: float  # [-]
+    contact_time: float  # [s]
+    dissipated: float  # kinetic energy lost, translational and rotational [J]
+
+
+def outcome(collision: Collision, n: float, offset: float, *, correct_timing: bool = True) -> Outcome:
+    """The restitution, contact time [s] and kinetic energy lost [J] of ``collision`` run at dt = t_c / n, the
+    first touch ``offset`` of a step after a step's start along the line of approach. The first two from the
+    free flights (module docstring): the touch where the incoming straight flights bring the surfaces
+    together, the separation where the outgoing ones, extrapolated back, had them apart, and the restitution
+    the separation speed along the line of centres there over the approach speed along it at touch (the line
+    turns during an oblique impact of two spheres)."""
     impact = collision.impact()
     dt = impact.contact_time / n
     v = collision.approach_speed
@@ -85,17 +94,21 @@ def outcome(collision: Collision, n: float, offset: float, *, correct_timing: bo
     sim = r.simulation
     x, vel = sim.particles.position, sim.particles.velocity
     r1, r2 = collision.radius
+    m = collision.mass if not collision.wall else collision.mass[:1]
+    u = [(collision.velocity[0], collision.tangential), (collision.velocity[1], 0.0)][:len(m)]
+    before = sum(0.5 * mk * (ux * ux + uy * uy) for mk, (ux, uy) in zip(m, u, strict=True))
+    dissipated = before - sim.particles.kinetic_energy() - sim.particles.rotational_energy()
     if collision.wall:  # the plane x = 0: only x matters
         separation = sim.time - (x[0, 0] - r1) / vel[0, 0]
-        return vel[0, 0] / v, separation - gap / v
+        return Outcome(vel[0, 0] / v, separation - gap / v, dissipated)
     reach = r1 + r2
-    d0 = np.array([reach + gap, 0.0])  # sphere 2 from sphere 1 at the start
+    d0 = np.array([reach + gap, collision.tangential * gap / v])  # sphere 2 from sphere 1 at the start
     w0 = np.array([collision.velocity[1] - collision.velocity[0], -collision.tangential])
     touch = _crossing(d0, w0, reach, later=True)
     approach = -(w0 @ (d0 + w0 * touch)) / reach
     d, w = x[1, :2] - x[0, :2], vel[1, :2] - vel[0, :2]
     back = _crossing(d, w, reach, later=False)
-    return (w @ (d + w * back)) / reach / approach, sim.time + back - touch
+    return Outcome((w @ (d + w * back)) / reach / approach, sim.time + back - touch, dissipated)
 
 
 def measure(collision: Collision, n: float, offset: float, *, correct_timing: bool = True,
@@ -105,7 +118,7 @@ def measure(collision: Collision, n: float, offset: float, *, correct_timing: bo
     if reference is None:
         impact = collision.impact()
         reference = (impact.restitution, impact.contact_time)
-    e, t_c = outcome(collision, n, offset, correct_timing=correct_timing)
+    e, t_c, _ = outcome(collision, n, offset, correct_timing=correct_timing)
     return e / reference[0] - 1.0, t_c / reference[1] - 1.0
 
 
@@ -156,7 +169,7 @@ def promise(law: str, restitution: float, target: float, *, speed: float = SPEED
     n = error_model().steps_for(law, collision.impact().restitution, target)
     # an oblique impact of two spheres has no closed form (the line of centres turns): a converged run instead
     # (second-order errors ~1e-8 at N = 5000)
-    reference = outcome(collision, REFERENCE_N, 0.0) if angle and not wall else None
+    reference = outcome(collision, REFERENCE_N, 0.0)[:2] if angle and not wall else None
 
     def worst(steps: float) -> tuple[float, float]:
         errs = np.abs(np.array([measure(collision, steps, off, reference=reference) for off in offsets]))
