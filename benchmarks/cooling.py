@@ -2,15 +2,15 @@
 
     .venv/bin/python benchmarks/cooling.py [--particles 8000] [--restitution 0.9 0.7]
         [--steps-per-contact 5 10 20 40 80 160 400] [--first-order 5 10 20 40 80 160] [--seeds 3]
-        [--haff-times 1] [--count-duration 3] [--out benchmarks/results] [--plot-only]
+        [--haff-times 1] [--count-duration 3] [--out benchmarks/results] [--from-saved]
 
 Runs :func:`graindem.experiments.cooling_report.benchmark` (what ``graindem bench --case cooling --peer lammps``
 runs at its defaults) with the options given: for each restitution the dt series of both codes and of graindem
 with the peer's first-order scheme, more seeds at the finest dt, the collision counts, and the restitution of a
 head-on collision in graindem's two schemes averaged over its phase at each dt; it writes
 ``cooling-N<particles>-e<e>.json`` (every run with its T(t), rewritten after each run, and the summary) and
-``cooling-N<particles>.png``. ``--plot-only`` prints the summaries and redraws the figure from the JSON files
-(without rerunning the summaries: they are those saved).
+``cooling-N<particles>.png``. ``--from-saved`` summarises the runs saved in the JSON files again (with the
+binary-collision prediction, a few minutes) instead of running them, and redraws the figure.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from pathlib import Path
 
 from graindem.experiments import cooling_report
 from graindem.experiments.lammps import find_lammps
+from graindem.io.atomic import atomic_write_json
 
 
 def main() -> None:
@@ -36,22 +37,25 @@ def main() -> None:
     parser.add_argument("--haff-times", type=float, default=1.0)
     parser.add_argument("--count-duration", type=float, default=3.0)
     parser.add_argument("--out", default="benchmarks/results")
-    parser.add_argument("--plot-only", action="store_true")
+    parser.add_argument("--from-saved", action="store_true")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    if find_lammps() is None and not args.plot_only:
+    if find_lammps() is None and not args.from_saved:
         sys.exit("LAMMPS is not installed (no 'lmp' on PATH): apt-get install -y lammps")
-    if not args.plot_only:
+    if not args.from_saved:
         cooling_report.benchmark(args.restitution, args.particles, args.phi, args.mu, args.steps_per_contact,
                                  args.first_order, args.seeds, args.haff_times, args.count_duration, out=out,
                                  report=lambda line: print(line, flush=True))
         return
     summaries = []
     for e in args.restitution:
-        saved = json.loads((out / f"cooling-N{args.particles}-e{e:g}.json").read_text())
-        summaries.append(saved["summary"])
-        print(cooling_report.format_summary(saved["summary"]))
+        path = out / f"cooling-N{args.particles}-e{e:g}.json"
+        runs = json.loads(path.read_text())["runs"]
+        summary = cooling_report.summary_of(runs, args.steps_per_contact)
+        atomic_write_json(path, {"runs": runs, "summary": summary})
+        summaries.append(summary)
+        print(cooling_report.format_summary(summary), flush=True)
     cooling_report.plot(summaries, out / f"cooling-N{args.particles}.png")
 
 if __name__ == "__main__":

@@ -115,3 +115,21 @@ def test_friction_in_both_codes(tmp_path):
     # friction turns the spheres: the translational temperature falls faster than without
     smooth = cooling.run_cooling("graindem", **{**common, "mu": 0.0})
     assert ours["tau"] < 0.5 * smooth["tau"]
+
+
+def test_binary_collisions_predict_second_order_and_the_steps_a_target_needs():
+    """The gas's binary collisions (quadrature over impact parameters, phases of first touch) give the error
+    of tau noise-free: second order in graindem's scheme, and the steps and wall time a target needs."""
+    case = cooling.generate(N, 0.1, 0.9, seed=0)
+    model = cooling.binary_collisions(case, (20, 40), nodes=4, phases={"graindem": 8, "first_order": 8})
+    ours = [r["tau_error"] for r in model["graindem"]]
+    assert math.log2(ours[0] / ours[1]) == pytest.approx(2.0, abs=0.4)
+    assert ours[0] > 0.0  # each collision takes too little energy: the gas cools too slowly
+    assert abs(model["first_order"][0]["tau_error"]) > 2.0 * ours[0]
+    summary = {"series": {code: {"points": [{"steps_per_contact": 20, "wall_seconds": 1.0},
+                                            {"steps_per_contact": 40, "wall_seconds": 2.0}]}
+                          for code in ("graindem", "lammps")}}
+    cooling_report.predict(summary, model, targets=(0.5 * (ours[0] + ours[1]),))
+    (row,) = summary["predicted"].values()
+    assert 20.0 < row["graindem"]["steps_per_contact"] < 40.0
+    assert 1.0 < row["graindem"]["wall_seconds"] < 2.0

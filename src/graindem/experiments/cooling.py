@@ -47,10 +47,12 @@ from ..io import write_lammps_data
 from ..observers import Observer
 from ..particles import Particles
 from ..simulation import Simulation
+from .collision_errors import outcome
 from .lammps import find_lammps, run_deck
 
-__all__ = ["CODES", "CoolingCase", "carnahan_starling", "enskog_frequency", "fit_haff", "generate", "haff_time",
-           "head_on", "run_benchmark", "run_cooling", "series_label", "soft_sphere_haff_time", "sonine_a2"]
+__all__ = ["CODES", "CoolingCase", "binary_collisions", "carnahan_starling", "enskog_frequency", "fit_haff",
+           "generate", "haff_time", "run_benchmark", "run_cooling", "series_label", "soft_sphere_haff_time",
+           "sonine_a2"]
 
 RADIUS = 0.5e-3  # [m]
 DENSITY = 2500.0  # [kg/m^3]
@@ -418,28 +420,70 @@ def run_cooling(code: str, n: int, phi: float, restitution: float, mu: float, st
     return record
 
 
-def head_on(case: CoolingCase, steps_per_contact: float, correct_contact_timing: bool = True,
-            phases: int = 16) -> dict:
-    """The normal restitution of a head-on collision of two of the gas's spheres under its law, at dt = t_c /
-    steps_per_contact, averaged over where the first touch falls within a step (``phases`` evenly spaced
-    fractions of a step, as the collisions of a gas fall at random). The spheres approach at 1 m/s (the linear
-    law's outcome does not depend on the speed) and e is the speed of separation over that of approach. Returns
-    e averaged, its least and largest value, and the mean of 1 - e^2 over 1 - e0^2: the energy a collision
-    takes against the law's (Haff's tau scales with its inverse)."""
-    dt = case.contact_time / steps_per_contact
-    e = []
-    for phase in np.arange(phases) / phases:
-        gap = dt * (3.0 + phase)  # [m] at 1 m/s: the first touch comes (3 + phase) steps after the start
-        particles = Particles.create([[-RADIUS - 0.5 * gap, 0.0, 0.0], [RADIUS + 0.5 * gap, 0.0, 0.0]], RADIUS,
-                                     velocity=[[0.5, 0.0, 0.0], [-0.5, 0.0, 0.0]], density=DENSITY)
-        sim = Simulation(particles, None, case.contact(), dt=dt, energy_ledger=False,
-                         correct_contact_timing=correct_contact_timing)
-        sim.run(4 + math.ceil(3.0 * steps_per_contact))  # apart by then: a contact lasts steps_per_contact steps
-        e.append(particles.velocity[1, 0] - particles.velocity[0, 0])
-    e = np.array(e)
-    return {"steps_per_contact": steps_per_contact, "correct_contact_timing": correct_contact_timing,
-            "mean": float(e.mean()), "min": float(e.min()), "max": float(e.max()),
-            "dissipation_ratio": float(np.mean(1.0 - e**2) / (1.0 - case.restitution**2))}
+GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+def binary_collisions(case: CoolingCase, steps_per_contact, nodes: int = 16,
+                      phases: dict | None = None) -> dict:
+    """The error that dt = t_c / N makes in the gas's tau through its binary collisions, in both schemes:
+    noise-free where the cooling runs have a statistical floor.
+
+    In a dilute gas tau depends on dt only through the outcome of each binary collision: the energy it
+    dissipates and how long it lasts. In a Maxwellian gas the collisions' impact parameters b are uniform in
+    u = (b / sigma)^2 in [0, 1], independently of their relative speed g, and a collision of angle theta
+    (sin^2 theta = u) approaches at g_n = g cos(theta) and slides at g sin(theta). The energy a frictionless
+    collision dissipates scales as g_n^2, so the dissipation averages over u with the weight 1 - u, evaluated
+    by Gauss-Legendre quadrature with ``nodes`` points, each collision run in graindem in both schemes (the
+    first-order one is LAMMPS's to round-off) with the first touch at ``phases`` evenly spaced fractions of a
+    step (shifted from node to node), against a converged run (N = 2000), at one relative speed:
+    g = sqrt(6) s ln 2, s^2 = 2 T0 / m (the energy-weighted rms of the collision kernel, ~g^5 exp(-g^2 / 2 s^2),
+    times the mean of sqrt(T / T0) over one Haff time; the speed enters only through how far the line of
+    centres turns in a contact). Then
+
+        D = int (1 - u) dE_N du / int (1 - u) dE_ref du - 1   (the relative error in the energy dissipated),
+        C = int t_N / t_ref du - 1                           (in the contact time),
+        tau_N / tau_ref - 1 = (1 + a (1 + C)) / ((1 + a)(1 + D)) - 1,
+
+    a = omega_E t_c ln 2: soft spheres lose a t_c of free flight per collision (:func:`soft_sphere_haff_time`),
+    omega_E falling as the gas cools. ``phases`` per scheme (default 8 for graindem's, whose error is smooth in
+    the phase, and 64 for the first-order one, whose error jumps with it). Returns per scheme ("graindem",
+    "first_order") and N the predicted error of tau, D and C, and the quadrature's spread: half the difference
+    between the predictions from the even and the odd phases."""
+    from .collision import Collision
+
+    phases = phases or {"graindem": 8, "first_order": 64}
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    u, w = 0.5 * (x + 1.0), 0.5 * w
+    g = math.sqrt(6.0 * 2.0 * case.temperature / case.mass) * math.log(2.0)
+    collisions = [Collision(case.contact(), (RADIUS, RADIUS), (case.mass, case.mass),
+                            (0.5 * g * math.sqrt(1.0 - uk), -0.5 * g * math.sqrt(1.0 - uk)),
+                            tangential=g * math.sqrt(uk)) for uk in u]
+    reference = [outcome(c, 2000, 0.0) for c in collisions]
+    ref_energy = np.array([r.dissipated for r in reference])
+    ref_duration = np.array([r.contact_time for r in reference])
+    a = case.collision_frequency * case.contact_time * math.log(2.0)
+
+    def tau_error(energy: np.ndarray, duration: np.ndarray) -> tuple[float, float, float]:
+        d = float(np.sum(w * energy) / np.sum(w * ref_energy) - 1.0)  # each dE already carries its g_n^2
+        c = float(np.sum(w * duration / ref_duration) - 1.0)
+        return (1.0 + a * (1.0 + c)) / ((1.0 + a) * (1.0 + d)) - 1.0, d, c
+
+    out: dict = {"nodes": nodes, "phases": dict(phases), "speed": g, "a": a}
+    for scheme, timing in (("graindem", True), ("first_order", False)):
+        rows = []
+        p = phases[scheme]
+        for n in steps_per_contact:
+            # each node's phases shifted by a golden-ratio step: the nodes together sample nodes * p distinct
+            # phases (the first-order scheme's error jumps with the phase, and a grid shared by all nodes would
+            # alias those jumps)
+            runs = np.array([[outcome(c, n, (k + (j * GOLDEN) % 1.0) / p, correct_timing=timing)[1:]
+                              for k in range(p)] for j, c in enumerate(collisions)])  # (node, phase, [t, dE])
+            error, d, c = tau_error(runs[:, :, 1].mean(axis=1), runs[:, :, 0].mean(axis=1))
+            halves = [tau_error(runs[:, h::2, 1].mean(axis=1), runs[:, h::2, 0].mean(axis=1))[0] for h in (0, 1)]
+            rows.append({"steps_per_contact": n, "tau_error": error, "dissipation_error": d, "contact_time_error": c,
+                         "quadrature_spread": 0.5 * abs(halves[0] - halves[1])})
+        out[scheme] = rows
+    return out
 
 
 def run_benchmark(restitution: float, n: int = 8000, phi: float = 0.1, mu: float = 0.0,

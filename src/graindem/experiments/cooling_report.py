@@ -8,10 +8,12 @@ import math
 import os
 from pathlib import Path
 
-from ..io import save_figure
-from .cooling import generate, head_on, run_benchmark, series_label
+import numpy as np
 
-__all__ = ["benchmark", "format_summary", "plot", "summarise", "wall_time_at"]
+from ..io import save_figure
+from .cooling import binary_collisions, generate, run_benchmark, series_label
+
+__all__ = ["benchmark", "format_summary", "plot", "predict", "summarise", "summary_of", "wall_time_at"]
 
 
 def wall_time_at(points: list[tuple[float, float]], target: float, floor: float) -> dict:
@@ -138,10 +140,16 @@ def format_summary(s: dict) -> str:
     for target, r in s.get("wall_time_ratio_lammps_over_graindem", {}).items():
         value = "" if r["ratio"] is None else f": {r['ratio']:.3g} (between {_g(r['lower'])} and {_g(r['upper'])})"
         lines.append(f"  wall time LAMMPS / graindem at {100 * float(target):g} % ({r['kind']}){value}")
-    for row in s.get("head_on", []):
-        lines.append(f"  head-on, {'second' if row['correct_contact_timing'] else 'first'} order, "
-                     f"N = {row['steps_per_contact']:g}: e = {row['mean']:.5f} averaged over the phase "
-                     f"({row['min']:.4f} to {row['max']:.4f}), 1 - e^2 {row['dissipation_ratio']:.4f} of the law's")
+    model = s.get("binary_collisions")
+    if model:
+        for scheme in ("graindem", "first_order"):
+            points = ", ".join(f"{r['steps_per_contact']:g}: {100 * r['tau_error']:+.3f} %" for r in model[scheme])
+            lines.append(f"  predicted from binary collisions, {scheme}: {points}")
+        for target, row in s["predicted"].items():
+            cells = "; ".join(f"{code} N = {_g(v['steps_per_contact'])}, {_g(v['wall_seconds'])} s"
+                              for code, v in row.items() if code != "lammps_over_graindem")
+            lines.append(f"  predicted for {100 * float(target):g} % error in tau: {cells}; LAMMPS / graindem = "
+                         f"{_g(row['lammps_over_graindem'])}")
     for label, rows in s["collisions"].items():
         for c in rows:
             lines.append(f"  {label} N = {c['steps_per_contact']:g}: {c['collisions']} collisions in "
@@ -152,7 +160,7 @@ def format_summary(s: dict) -> str:
 
 
 def _g(value: float | None) -> str:
-    return "-" if value is None else f"{value:.3g}"
+    return "-" if value is None or not math.isfinite(value) else f"{value:.3g}"
 
 
 STYLES = {"graindem": ("o-", "C0", "graindem (second-order contact timing)"),
@@ -184,6 +192,14 @@ def plot(summaries: list[dict], path: Path) -> None:
             for w, e, p in zip(wall, error, series["points"], strict=True):
                 ax.annotate(f"{p['steps_per_contact']:g}", (w, e), textcoords="offset points", xytext=(4, 3),
                             fontsize=7, color=colour)
+        model = s.get("binary_collisions")
+        for code, scheme in (("graindem", "graindem"), ("lammps", "first_order")):
+            if model and code in s["series"]:
+                points = s["series"][code]["points"]
+                pairs = [(_wall_at(points, r["steps_per_contact"]), max(abs(r["tau_error"]), 1e-5))
+                         for r in model[scheme]]
+                ax.plot(*zip(*[p for p in pairs if math.isfinite(p[0])], strict=True), "-", lw=2.5, alpha=0.35,
+                        color=STYLES[code][1], label=f"{code}: predicted from its binary collisions")
         ax.axhspan(1e-5, s["floor"], color="0.85", label="statistical floor (2 error bars)")
         for target in (0.01, 0.001):
             ax.axhline(target, color="0.4", lw=0.8, ls=":")
@@ -199,18 +215,69 @@ def plot(summaries: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def _steps_for(rows: list[dict], target: float) -> float:
+    """The fewest steps per contact from which the predicted |error of tau| stays at most ``target``: log-log
+    interpolation between the last N that misses it and the next; NaN when the finest misses it."""
+    rows = sorted(rows, key=lambda r: r["steps_per_contact"])
+    misses = [k for k, r in enumerate(rows) if abs(r["tau_error"]) > target]
+    if not misses:
+        return float(rows[0]["steps_per_contact"])
+    k = misses[-1]
+    if k + 1 == len(rows):
+        return math.nan
+    (n0, e0), (n1, e1) = [(r["steps_per_contact"], max(abs(r["tau_error"]), 1e-12)) for r in rows[k:k + 2]]
+    f = math.log(e0 / target) / math.log(e0 / e1)
+    return math.exp(math.log(n0) + f * (math.log(n1) - math.log(n0)))
+
+
+def _wall_at(points: list[dict], steps: float) -> float:
+    """A code's wall time [s] at ``steps`` per contact, log-log between its runs (NaN outside them)."""
+    n = [p["steps_per_contact"] for p in points]
+    if not (math.isfinite(steps) and min(n) <= steps <= max(n)):
+        return math.nan
+    return math.exp(float(np.interp(math.log(steps), np.log(n), np.log([p["wall_seconds"] for p in points]))))
+
+
+def predict(summary: dict, model: dict, targets=(0.01, 0.001)) -> None:
+    """Add to ``summary`` the binary-collision ``model`` (:func:`graindem.experiments.cooling.binary_collisions`)
+    and, per target error of tau, the steps per contact each code needs by it (LAMMPS's from the first-order
+    scheme, which is its own to round-off) and the wall time its measured runs take there, with the ratio
+    LAMMPS / graindem. The model is checked against the measured errors where they exceed the statistical
+    floor; below it, it is the only measure there is."""
+    summary["binary_collisions"] = model
+    summary["predicted"] = {}
+    for target in targets:
+        row: dict = {}
+        for code, scheme in (("graindem", "graindem"), ("lammps", "first_order")):
+            steps = _steps_for(model[scheme], target)
+            row[code] = {"steps_per_contact": steps,
+                         "wall_seconds": _wall_at(summary["series"][code]["points"], steps)}
+        row["lammps_over_graindem"] = row["lammps"]["wall_seconds"] / row["graindem"]["wall_seconds"]
+        summary["predicted"][f"{target:g}"] = row
+
+
+def summary_of(runs: list[dict], steps_per_contact) -> dict:
+    """:func:`summarise` of one restitution's ``runs`` (the reference at the finest of ``steps_per_contact``) with
+    the prediction of its binary collisions at each of them (:func:`predict`)."""
+    first = runs[0]
+    summary = summarise(runs, max(steps_per_contact))
+    case = generate(first["particles"], first["phi"], first["restitution"], first["mu"])
+    predict(summary, binary_collisions(case, sorted(steps_per_contact)))
+    return summary
+
+
 def benchmark(restitutions=(0.9, 0.7), particles: int = 8000, phi: float = 0.1, mu: float = 0.0,
               steps_per_contact=(5, 10, 20, 40, 80, 160, 400), first_order=(5, 10, 20, 40, 80, 160), seeds: int = 3,
               haff_times: float = 1.0, count_duration: float = 3.0, lmp: str | None = None,
               out: Path | None = None, report=print) -> list[dict]:
     """The whole cooling benchmark: for each restitution, :func:`graindem.experiments.cooling.run_benchmark`
-    (``lmp`` the LAMMPS executable), :func:`summarise`, and the restitution of a head-on collision of the gas's
-    spheres averaged over the phase of first touch in both of graindem's schemes at each dt (noise-free: what
-    the errors in tau follow). With ``out`` (a directory), every run is saved as it ends to
+    (``lmp`` the LAMMPS executable), :func:`summarise`, and the noise-free error of tau that the gas's binary
+    collisions predict at each dt in both schemes (:func:`graindem.experiments.cooling.binary_collisions`,
+    :func:`predict`). With ``out`` (a directory), every run is saved as it ends to
     ``cooling-N<particles>-e<e>.json`` (with the summary at the end) and the figure to
     ``cooling-N<particles>.png``. ``report`` gets a line per run and the summaries. Returns the summaries.
 
-    Its length, at the defaults on one core of this project's machines: about 16 minutes."""
+    Its length, at the defaults on one core of this project's machines: about 20 minutes."""
     from ..io import atomic_write_json
 
     summaries = []
@@ -231,10 +298,7 @@ def benchmark(restitutions=(0.9, 0.7), particles: int = 8000, phi: float = 0.1, 
 
         run_benchmark(e, particles, phi, mu, steps_per_contact, first_order, seeds, haff_times, count_duration,
                       lmp=lmp, on_run=save)
-        summary = summarise(runs, max(steps_per_contact))
-        case = generate(particles, phi, e, mu)
-        summary["head_on"] = [head_on(case, steps, timing) for timing in (True, False)
-                              for steps in sorted(steps_per_contact)]
+        summary = summary_of(runs, steps_per_contact)
         if path is not None:
             atomic_write_json(path, {"runs": runs, "summary": summary})
         summaries.append(summary)
