@@ -8,6 +8,7 @@ from the sampled point forces of the contact.
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 
@@ -117,9 +118,17 @@ class Collision:
                 material=list(self.materials),
             )
             walls = None
-        sim = Simulation(particles, walls, self.contact, dt=dt, dimension=dimension, integrator=integrator,
-                         correct_contact_timing=correct_contact_timing, allow_unphysical=allow_unphysical,
-                         allow_large_dt=True)
+        # the time step is what these runs vary: a step above t_c/10 is intended, and its warning (still kept in
+        # sim.warnings) is not logged
+        logger = logging.getLogger("graindem")
+        level = logger.level
+        logger.setLevel(logging.ERROR)
+        try:
+            sim = Simulation(particles, walls, self.contact, dt=dt, dimension=dimension, integrator=integrator,
+                             correct_contact_timing=correct_contact_timing, allow_unphysical=allow_unphysical,
+                             allow_large_dt=True)
+        finally:
+            logger.setLevel(level)
         t_c = self.impact().contact_time
         if duration is None:
             duration = gap / self.approach_speed + 1.5 * (t_c if math.isfinite(t_c) else 10.0 * dt)
