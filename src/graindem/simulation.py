@@ -140,8 +140,9 @@ class Simulation:
         """How ``dt = { accuracy = ... }`` chose the step (:class:`graindem.timestep.AccuracyChoice`), else None."""
         self.dt = (self.accuracy.dt if self.accuracy is not None
                    else auto_time_step(self.contact_types) if o.dt == "auto" else float(o.dt))
-        warning = check_time_step(self.dt, self.contact_types, o.allow_large_dt)
-        if warning is not None and self.accuracy is None:  # a chosen accuracy is the answer to the warning
+        # a step chosen by accuracy answers the warning, and its own cap (timestep.stability_limit) the refusal
+        warning = check_time_step(self.dt, self.contact_types, o.allow_large_dt or self.accuracy is not None)
+        if warning is not None and self.accuracy is None:
             self.warn(warning)
 
         n = len(particles)
