@@ -2,6 +2,7 @@
 the reading of wall times, and short runs of 1,000 spheres in graindem and, where ``lmp`` is installed, in
 LAMMPS from the same start. No timing is asserted."""
 
+import json
 import math
 
 import numpy as np
@@ -133,3 +134,24 @@ def test_binary_collisions_predict_second_order_and_the_steps_a_target_needs():
     (row,) = summary["predicted"].values()
     assert 20.0 < row["graindem"]["steps_per_contact"] < 40.0
     assert 1.0 < row["graindem"]["wall_seconds"] < 2.0
+
+
+@pytest.mark.skipif(LMP is None, reason="LAMMPS (lmp) is not installed: apt-get install -y lammps")
+def test_bench_cooling_command(tmp_path, monkeypatch):
+    """graindem bench --case cooling --peer lammps, on a small gas and a coarse quadrature: every run saved beside
+    the JSON, the summary with its prediction, the figure."""
+    from graindem.cli import main
+
+    full, model = cooling_report.benchmark, cooling_report.binary_collisions
+    monkeypatch.setattr(cooling_report, "benchmark", lambda **kw: full(
+        restitutions=(0.9,), particles=300, steps_per_contact=(5, 10), first_order=(5,), seeds=2, haff_times=0.1,
+        count_duration=0.5, **kw))
+    monkeypatch.setattr(cooling_report, "binary_collisions", lambda case, steps: model(
+        case, steps, nodes=2, phases={"graindem": 2, "first_order": 2}))
+    out = tmp_path / "cooling.json"
+    assert main(["bench", "--case", "cooling", "--peer", "lammps", "--json", str(out)]) == 0
+    (summary,) = json.loads(out.read_text())["summaries"]
+    assert set(summary["predicted"]) == {"0.01", "0.001"}
+    # seed 0 at N = 5 (both codes and the first-order mode) and 10, seed 1 at 10, and four counting runs
+    assert len(json.loads((tmp_path / "cooling-N300-e0.9.json").read_text())["runs"]) == 11
+    assert (tmp_path / "cooling-N300.png").stat().st_size > 0
