@@ -8,8 +8,8 @@ Runs :func:`graindem.experiments.cooling_report.benchmark` (what ``graindem benc
 runs at its defaults) with the options given: for each restitution the dt series of both codes and of graindem
 with the peer's first-order scheme, more seeds at the finest dt, the collision counts, and the restitution of a
 head-on collision in graindem's two schemes averaged over its phase at each dt; it writes
-``cooling-N<particles>-e<e>.json`` (every run with its T(t), rewritten after each run, and the summary) and
-``cooling-N<particles>.png``. ``--from-saved`` summarises the runs saved in the JSON files again (with the
+``cooling-N<particles>[-mu<mu>]-e<e>.json`` (every run with its T(t), rewritten after each run, and the summary)
+and ``cooling-N<particles>[-mu<mu>].png``. ``--from-saved`` summarises the runs saved in the JSON files again (with the
 binary-collision prediction, a few minutes) instead of running them, and redraws the figure.
 """
 
@@ -50,13 +50,13 @@ def main() -> None:
         return
     summaries = []
     for e in args.restitution:
-        path = out / f"cooling-N{args.particles}-e{e:g}.json"
+        path = out / f"{cooling_report.stem(args.particles, args.mu)}-e{e:g}.json"
         runs = json.loads(path.read_text())["runs"]
         summary = cooling_report.summary_of(runs, args.steps_per_contact)
         atomic_write_json(path, {"runs": runs, "summary": summary})
         summaries.append(summary)
         print(cooling_report.format_summary(summary), flush=True)
-    cooling_report.plot(summaries, out / f"cooling-N{args.particles}.png")
+    cooling_report.plot(summaries, out / f"{cooling_report.stem(args.particles, args.mu)}.png")
 
 if __name__ == "__main__":
     main()

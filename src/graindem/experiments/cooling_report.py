@@ -13,7 +13,7 @@ import numpy as np
 from ..io import save_figure
 from .cooling import binary_collisions, generate, run_benchmark, series_label
 
-__all__ = ["benchmark", "format_summary", "plot", "predict", "summarise", "summary_of", "wall_time_at"]
+__all__ = ["benchmark", "format_summary", "plot", "predict", "stem", "summarise", "summary_of", "wall_time_at"]
 
 
 def wall_time_at(points: list[tuple[float, float]], target: float, floor: float) -> dict:
@@ -208,8 +208,8 @@ def plot(summaries: list[dict], path: Path) -> None:
         ax.set_ylim(1e-4, None)
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set(xlabel="wall time of the step loop, one core [s]", ylabel="|tau / tau_ref - 1|",
-               title=f"Haff cooling, e = {s['restitution']:g}, N = {s['particles']}, phi = {s['phi']:g}\n"
-                     "labels: t_c / dt; filled: tau too long, open: too short")
+               title=f"Haff cooling, e = {s['restitution']:g}, mu = {s['mu']:g}, N = {s['particles']}, "
+                     f"phi = {s['phi']:g}\nlabels: t_c / dt; filled: tau too long, open: too short")
         ax.legend(fontsize=7)
     save_figure(fig, path)
     plt.close(fig)
@@ -256,13 +256,20 @@ def predict(summary: dict, model: dict, targets=(0.01, 0.001)) -> None:
         summary["predicted"][f"{target:g}"] = row
 
 
+def stem(particles: int, mu: float) -> str:
+    """The start of the benchmark's file names: ``cooling-N<particles>``, with ``-mu<mu>`` for frictional spheres."""
+    return f"cooling-N{particles}" + (f"-mu{mu:g}" if mu > 0.0 else "")
+
+
 def summary_of(runs: list[dict], steps_per_contact) -> dict:
     """:func:`summarise` of one restitution's ``runs`` (the reference at the finest of ``steps_per_contact``) with
-    the prediction of its binary collisions at each of them (:func:`predict`)."""
+    the prediction of its binary collisions at each of them (:func:`predict`) for smooth spheres: that of a
+    rough gas would need the spins its collisions give the spheres, which the model does not follow."""
     first = runs[0]
     summary = summarise(runs, max(steps_per_contact))
-    case = generate(first["particles"], first["phi"], first["restitution"], first["mu"])
-    predict(summary, binary_collisions(case, sorted(steps_per_contact)))
+    if first["mu"] == 0.0:  # a rough gas's tau depends also on how its collisions spin the spheres up
+        case = generate(first["particles"], first["phi"], first["restitution"], first["mu"])
+        predict(summary, binary_collisions(case, sorted(steps_per_contact)))
     return summary
 
 
@@ -274,15 +281,16 @@ def benchmark(restitutions=(0.9, 0.7), particles: int = 8000, phi: float = 0.1, 
     (``lmp`` the LAMMPS executable), :func:`summarise`, and the noise-free error of tau that the gas's binary
     collisions predict at each dt in both schemes (:func:`graindem.experiments.cooling.binary_collisions`,
     :func:`predict`). With ``out`` (a directory), every run is saved as it ends to
-    ``cooling-N<particles>-e<e>.json`` (with the summary at the end) and the figure to
-    ``cooling-N<particles>.png``. ``report`` gets a line per run and the summaries. Returns the summaries.
+    ``cooling-N<particles>[-mu<mu>]-e<e>.json`` (with the summary at the end) and the figure to
+    ``cooling-N<particles>[-mu<mu>].png`` (:func:`stem`). ``report`` gets a line per run and the summaries.
+    Returns the summaries.
 
     Its length, at the defaults on one core of this project's machines: about 20 minutes."""
     from ..io import atomic_write_json
 
     summaries = []
     for e in restitutions:
-        path = None if out is None else Path(out) / f"cooling-N{particles}-e{e:g}.json"
+        path = None if out is None else Path(out) / f"{stem(particles, mu)}-e{e:g}.json"
         runs: list[dict] = []
 
         def save(record: dict, runs=runs, path=path) -> None:
@@ -304,5 +312,5 @@ def benchmark(restitutions=(0.9, 0.7), particles: int = 8000, phi: float = 0.1, 
         summaries.append(summary)
         report(format_summary(summary))
     if out is not None:
-        plot(summaries, Path(out) / f"cooling-N{particles}.png")
+        plot(summaries, Path(out) / f"{stem(particles, mu)}.png")
     return summaries
