@@ -138,8 +138,13 @@ class Simulation:
         self.accuracy = (accuracy_time_step(self.contact_types, o.dt["accuracy"], o.dimension)
                          if isinstance(o.dt, dict) else None)
         """How ``dt = { accuracy = ... }`` chose the step (:class:`graindem.timestep.AccuracyChoice`), else None."""
-        self.dt = (self.accuracy.dt if self.accuracy is not None
-                   else auto_time_step(self.contact_types) if o.dt == "auto" else float(o.dt))
+        if self.accuracy is not None:
+            self.dt = self.accuracy.dt
+        elif o.dt == "auto":
+            self.dt = auto_time_step(self.contact_types)
+        else:
+            assert isinstance(o.dt, float | int)  # checked by Options
+            self.dt = float(o.dt)
         # a step chosen by accuracy answers the warning, and its own cap (timestep.stability_limit) the refusal
         warning = check_time_step(self.dt, self.contact_types, o.allow_large_dt or self.accuracy is not None)
         if warning is not None and self.accuracy is None:

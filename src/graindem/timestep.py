@@ -82,7 +82,7 @@ class ContactType:
             t = min(t, 10.0 * self.rayleigh_time)
         return t
 
-    def as_dict(self) -> dict[str, float | str]:
+    def as_dict(self) -> dict[str, float | str | list[int]]:
         return {
             "kind": self.kind,
             "m_eff": self.m_eff,

@@ -227,7 +227,10 @@ def run_lammps(case: BounceCase, steps_per_contact: float, lmp: str, workdir: Pa
     log = run_deck(lmp, "bounce.lammps", workdir, {"case": str(workdir), "kn": k_n, "gn": gamma_n, "g": GRAVITY,
                                                    "dt": dt, "steps": steps, "every": every,
                                                    "skin": case.radius})
-    loop = float(re.search(r"Loop time of ([0-9.eE+-]+)", log).group(1))
+    found = re.search(r"Loop time of ([0-9.eE+-]+)", log)
+    if found is None:
+        raise RuntimeError(f"LAMMPS ran but its log has no loop time: {log[-2000:]}")
+    loop = float(found.group(1))
     t, z, vz = _read_dump(workdir / "bounce.dump", case.n, dt)
     heights, times = measure_apexes(case, t, z, vz, dt)
     return {"code": "lammps", "N": steps_per_contact, "dt": dt, "steps": steps, "loop_seconds": loop,
@@ -308,7 +311,7 @@ def benchmark(case: BounceCase, graindem_ns=GRAINDEM_NS, lammps_ns=LAMMPS_NS, re
     results: dict[tuple[str, float], dict] = {}
     for _ in range(repeats):
         for code, n in plan:
-            if code == "lammps":
+            if code == "lammps" and lmp is not None:  # planned only with lmp
                 with tempfile.TemporaryDirectory() as tmp:
                     run = run_lammps(case, n, lmp, Path(tmp))
             else:

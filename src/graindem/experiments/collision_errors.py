@@ -40,7 +40,8 @@ N_GRID = (4, 5, 6, 7, 8, 10, 12, 14, 17, 20, 24, 28, 34, 40, 48, 57, 68, 80, 100
 OFFSETS = tuple(k / 16 for k in range(16))
 """First touch at these fractions of a step after a step's start."""
 
-GLASS = Material("glass", density=2500.0, youngs_modulus=63e9, poisson_ratio=0.24)
+DENSITY = 2500.0  # [kg/m^3]
+GLASS = Material("glass", density=DENSITY, youngs_modulus=63e9, poisson_ratio=0.24)
 RADIUS = 1e-3  # [m]
 SPEED = 1.0  # approach speed [m/s]
 
@@ -56,7 +57,7 @@ def collision_for(law: str, restitution: float, *, speed: float = SPEED, wall: b
                   mu: float = 0.0) -> Collision:
     """The collision of two glass spheres of radius 1 mm (or one and a plane wall) approaching at ``speed``
     [m/s] along the line of centres, head-on, or oblique at ``angle`` [deg] from it with friction ``mu``."""
-    mass = GLASS.density * 4.0 / 3.0 * math.pi * RADIUS**3
+    mass = DENSITY * 4.0 / 3.0 * math.pi * RADIUS**3
     velocity = (-speed, 0.0) if wall else (0.5 * speed, -0.5 * speed)
     return Collision(contact_for(law, restitution, mu=mu), (RADIUS, RADIUS), (mass, mass), velocity, wall=wall,
                      tangential=speed * math.tan(math.radians(angle)))
@@ -132,10 +133,10 @@ def error_table(laws=LAWS, restitutions=RESTITUTIONS, ns=N_GRID, offsets=OFFSETS
     for scheme, timing in (("graindem", True), ("first_order", False)):
         per_law: dict = {}
         for law in laws:
-            out = {q: {"worst": [], "mean": []} for q in ("restitution", "contact_time")}
+            out: dict[str, dict[str, list]] = {q: {"worst": [], "mean": []} for q in ("restitution", "contact_time")}
             for e in restitutions:
                 collisions = (collision_for(law, e), collision_for(law, e, wall=True))
-                rows = {q: {"worst": [], "mean": []} for q in out}
+                rows: dict[str, dict[str, list[float]]] = {q: {"worst": [], "mean": []} for q in out}
                 for n in ns:
                     # (pair or wall, offset, quantity)
                     errs = np.array([[measure(c, n, off, correct_timing=timing) for off in offsets]

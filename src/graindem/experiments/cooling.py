@@ -232,7 +232,9 @@ class CoolingCase:
                 "mu": self.mu}
 
     def contact(self) -> ContactModel:
-        return contact_model("linear", **self.law)
+        law = self.law
+        return contact_model("linear", k_n=law["k_n"], gamma_n=law["gamma_n"], k_t=law["k_t"], gamma_t=law["gamma_t"],
+                             mu=law["mu"])
 
     def particles(self) -> Particles:
         return Particles.create(self.position, RADIUS, velocity=self.velocity, density=DENSITY)
@@ -335,6 +337,14 @@ def _local_blocks(path: Path) -> list[list[str]]:
     return blocks
 
 
+def _found(pattern: str, log: str) -> str:
+    """The first group of ``pattern`` in a LAMMPS log, or an error with the log's end."""
+    match = re.search(pattern, log)
+    if match is None:
+        raise RuntimeError(f"LAMMPS's log has no {pattern!r}: {log[-2000:]}")
+    return match.group(1)
+
+
 def _run_lammps(case: CoolingCase, dt: float, steps: int, every: int, workdir: Path, lmp: str,
                 count_collisions: bool) -> dict:
     case.write_lammps(workdir)
@@ -356,7 +366,7 @@ def _run_lammps(case: CoolingCase, dt: float, steps: int, every: int, workdir: P
     out = {"loop_seconds": float(loop.group(1)), "temperature": list(2.0 * kinetic / (3.0 * case.n)),
            "energy_dissipated": float(kinetic[0] + rotational[0] - kinetic[-1] - rotational[-1]) - elastic,
            "elastic_at_end": elastic,
-           "neighbor_builds": int(re.search(r"Neighbor list builds = (\d+)", log).group(1))}
+           "neighbor_builds": int(_found(r"Neighbor list builds = (\d+)", log))}
     if count_collisions:
         acting = int(round(rows[-1, 3] / 2.0))  # contact/atom counts each contact on both spheres
         ended = sum(len(block) for block in _local_blocks(workdir / "contacts.local"))
@@ -501,10 +511,10 @@ def run_benchmark(restitution: float, n: int = 8000, phi: float = 0.1, mu: float
     import tempfile
 
     lmp = lmp or find_lammps()
-    common = {"n": n, "phi": phi, "restitution": restitution, "mu": mu, "lmp": lmp}
+    common: dict = {"n": n, "phi": phi, "restitution": restitution, "mu": mu, "lmp": lmp}
     duration = haff_times * 6.0 / (1.0 - restitution**2)
     finest = max(steps_per_contact)
-    plan = []
+    plan: list[dict] = []
     for steps in sorted(steps_per_contact):
         plan += [{"code": "graindem", "steps_per_contact": steps, "seed": 0},
                  {"code": "lammps", "steps_per_contact": steps, "seed": 0}]
