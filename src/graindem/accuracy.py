@@ -28,10 +28,9 @@ from importlib import resources
 
 import numpy as np
 
-__all__ = ["QUANTITIES", "SCHEMES", "ErrorModel", "error_model"]
+__all__ = ["QUANTITIES", "ErrorModel", "error_model"]
 
 QUANTITIES = ("restitution", "contact_time")
-SCHEMES = ("graindem", "first_order")
 N_TAIL = 8
 """The order used beyond the table is fitted over its last eight N."""
 MARGIN = 0.8
@@ -52,10 +51,6 @@ class ErrorModel:
     @property
     def laws(self) -> tuple[str, ...]:
         return tuple(dict.fromkeys(law for _, law, _, _ in self.errors))
-
-    def in_range(self, restitution: float) -> bool:
-        """Whether ``restitution`` lies within the measured range."""
-        return bool(self.restitution[0] <= restitution <= self.restitution[-1])
 
     def error(self, law: str, restitution: float, n: float, quantity: str, stat: str = "worst",
               scheme: str = "graindem") -> float:

@@ -16,8 +16,8 @@ gravity changes the restitution, and the exact solution includes it.
 
 What a code measured: each ball's energy per unit mass E = g (z - R) + v_z^2 / 2 [m^2/s^2] in the free
 flights (exact under velocity Verlet with constant gravity, in both codes), from samples of z and v_z every
-few steps; the apex height after bounce k is H_k = E_k / g [m] and the time of that apex
-t_s + v_z / g [s] from any free sample.
+10 ms of simulated time (:data:`SAMPLE_EVERY`); the apex height after bounce k is H_k = E_k / g [m] and the
+time of that apex t_s + v_z / g [s] from the first free sample of its flight.
 """
 
 from __future__ import annotations
