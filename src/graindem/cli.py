@@ -75,7 +75,7 @@ def _parser() -> argparse.ArgumentParser:
                           "on a plane, the error after 10 bounces against wall time at a series of time steps "
                           "(with --json, also a PNG of the same name); cooling (with --peer lammps): Haff's law in a "
                           "granular gas of 8,000 spheres at e = 0.9 and 0.7, the error in tau against wall time, "
-                          "about 16 minutes (with --json, every run and the figure beside it)")
+                          "about 20 minutes (with --json, every run and the figure beside it)")
     ben.add_argument("--steps", type=int, default=6000, help="time steps (default 6000)")
     ben.add_argument("--threads", type=int, default=1, choices=(1, 2), help="threads (LAMMPS: MPI ranks)")
     ben.add_argument("--peer", choices=("lammps",), help="run this peer code on the same case, alternating")

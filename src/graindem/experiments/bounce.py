@@ -41,6 +41,7 @@ from ..io import write_lammps_data
 from ..particles import Particles
 from ..simulation import Simulation
 from ..walls import Walls
+from .convergence import target_crossing
 from .lammps import run_deck
 
 __all__ = ["BounceCase", "benchmark", "errors", "exact_apexes", "fixed_cost", "interpolated_time", "measure_apexes",
@@ -262,18 +263,10 @@ def errors(case: BounceCase, run: dict) -> dict:
 
 
 def interpolated_time(runs: list[dict], target: float, key: str = "height_worst") -> float:
-    """Wall time [s] at which a code's error ``key`` reaches ``target``: log-log interpolation between the two
-    runs that bracket it (the runs in the order of their N); NaN when none of the runs reaches it, and the
-    fastest run's time when all of them are below it (then an upper bound)."""
+    """Wall time [s] from which a code's error ``key`` stays at most ``target``, the runs in the order of their
+    N (:func:`graindem.experiments.convergence.target_crossing`)."""
     runs = sorted(runs, key=lambda r: r["N"])
-    for coarse, fine in zip(runs, runs[1:], strict=False):
-        e0, e1 = coarse[key], fine[key]
-        if e0 > target >= e1:
-            f = math.log(e0 / target) / math.log(e0 / e1)
-            return math.exp((1.0 - f) * math.log(coarse["loop_seconds"]) + f * math.log(fine["loop_seconds"]))
-    if runs and runs[0][key] <= target:
-        return runs[0]["loop_seconds"]
-    return math.nan
+    return target_crossing([r["loop_seconds"] for r in runs], [r[key] for r in runs], target)
 
 
 def fixed_cost(lmp: str | None, steps: int = 20000) -> dict:

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io import save_figure
+from .convergence import target_crossing
 from .cooling import binary_collisions, generate, run_benchmark, series_label
 
 __all__ = ["benchmark", "format_summary", "plot", "predict", "stem", "summarise", "summary_of", "wall_time_at"]
@@ -216,18 +217,10 @@ def plot(summaries: list[dict], path: Path) -> None:
 
 
 def _steps_for(rows: list[dict], target: float) -> float:
-    """The fewest steps per contact from which the predicted |error of tau| stays at most ``target``: log-log
-    interpolation between the last N that misses it and the next; NaN when the finest misses it."""
+    """The fewest steps per contact from which the predicted |error of tau| stays at most ``target``; NaN when
+    the finest misses it (:func:`graindem.experiments.convergence.target_crossing`)."""
     rows = sorted(rows, key=lambda r: r["steps_per_contact"])
-    misses = [k for k, r in enumerate(rows) if abs(r["tau_error"]) > target]
-    if not misses:
-        return float(rows[0]["steps_per_contact"])
-    k = misses[-1]
-    if k + 1 == len(rows):
-        return math.nan
-    (n0, e0), (n1, e1) = [(r["steps_per_contact"], max(abs(r["tau_error"]), 1e-12)) for r in rows[k:k + 2]]
-    f = math.log(e0 / target) / math.log(e0 / e1)
-    return math.exp(math.log(n0) + f * (math.log(n1) - math.log(n0)))
+    return target_crossing([r["steps_per_contact"] for r in rows], [r["tau_error"] for r in rows], target)
 
 
 def _wall_at(points: list[dict], steps: float) -> float:
