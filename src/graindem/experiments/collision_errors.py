@@ -27,6 +27,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..accuracy import QUANTITIES, error_model
 from ..contact import ContactModel, contact_model
 from ..materials import Material
 from .collision import Collision
@@ -133,7 +134,7 @@ def error_table(laws=LAWS, restitutions=RESTITUTIONS, ns=N_GRID, offsets=OFFSETS
     for scheme, timing in (("graindem", True), ("first_order", False)):
         per_law: dict = {}
         for law in laws:
-            out: dict[str, dict[str, list]] = {q: {"worst": [], "mean": []} for q in ("restitution", "contact_time")}
+            out: dict[str, dict[str, list]] = {q: {"worst": [], "mean": []} for q in QUANTITIES}
             for e in restitutions:
                 collisions = (collision_for(law, e), collision_for(law, e, wall=True))
                 rows: dict[str, dict[str, list[float]]] = {q: {"worst": [], "mean": []} for q in out}
@@ -164,8 +165,6 @@ def promise(law: str, restitution: float, target: float, *, speed: float = SPEED
     :mod:`graindem.accuracy` picks for it, and the measured worst relative errors in restitution and contact
     time over ``offsets`` at N and at N / 1.5 (a step 1.5 times larger: it should miss the target, which shows
     that the pick is within a factor 1.5 of the largest step that meets it)."""
-    from ..accuracy import error_model
-
     collision = collision_for(law, restitution, speed=speed, wall=wall, angle=angle, mu=mu)
     n = error_model().steps_for(law, collision.impact().restitution, target)
     # an oblique impact of two spheres has no closed form (the line of centres turns): a converged run instead
