@@ -23,6 +23,7 @@ from ._kernels.layout import (
     ODD_COLUMNS,
     OVERLAP,
 )
+from ._kernels.triangles import GAP_WIDTH
 from .errors import InputError
 from .neighbor.verlet import pair_keys
 
@@ -63,6 +64,7 @@ class ContactList:
         self.state = state
         self.live = np.empty(len(index), np.uint32)
         self.report = np.empty((0, NREPORT))
+        self._mesh_gap = np.empty((0, GAP_WIDTH))
 
     @classmethod
     def empty(cls, width: int) -> ContactList:
@@ -75,6 +77,13 @@ class ContactList:
         if len(self.report) != len(self.index):
             self.report = np.empty((len(self.index), NREPORT))
         return self.report
+
+    def mesh_gap(self) -> NDArray[np.float64]:
+        """Work space of the mesh pass, a row per contact (:data:`graindem._kernels.triangles.GAP_WIDTH`
+        columns; :func:`graindem._kernels.triangles.mesh_contacts`): allocated when the list has changed."""
+        if len(self._mesh_gap) != len(self.index):
+            self._mesh_gap = np.empty((len(self.index), GAP_WIDTH))
+        return self._mesh_gap
 
     def keep_acting(self, threads: int, parallel: bool) -> None:
         """Drop the rows of the contacts that do not act (a rebuild carries only the others over), so that

@@ -23,6 +23,7 @@ from ._kernels.layout import (
     WORST,
     WORST_ROW,
 )
+from ._kernels.triangles import GAP_WIDTH, mesh_contacts
 from .contact import KernelFlags
 
 if TYPE_CHECKING:
@@ -40,6 +41,8 @@ def _no_contacts(guard: NDArray[np.float64], energy: NDArray[np.float64]) -> Non
     energy[:] = 0.0
 
 
+_NO_GAP = np.zeros((0, GAP_WIDTH))
+"""The mesh pass's geometry for a run without meshes (the wall loop reads it for triangles only)."""
 _NO_REPORT = np.empty((0, NREPORT))
 """What the contact loops get for a report in the steps that do not record one (they do not write it)."""
 
@@ -129,9 +132,14 @@ class Forces:
             _no_contacts(self.guard, self.energy)
         c = sim.wall_contacts
         if len(c.index):
+            gap = c.mesh_gap() if sim.meshes else _NO_GAP
+            if sim.meshes:
+                mesh_contacts.pick(self.parallel)(c.index, p.position, p.radius, wl.shape, wl.point, wl.edge, wl.span,
+                                                  wl.normal, wl.body, c.history, c.state, gap, self.threads)
             loops.wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, sim.inv_mass,
                               sim.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge,
-                              wl.velocity, wl.omega, wl.centre, wl.material, sim.table, c.history, c.state,
+                              wl.velocity, wl.omega, wl.centre, wl.belt, wl.material, gap, sim.table, c.history,
+                              c.state,
                               correct_timing, dt, self.reach, flags.adhesion_range, flags.spin, f_pool,
                               t_pool, first, self.wall_guard, self.wall_energy,
                               c.reporting() if record else _NO_REPORT, record)

@@ -20,8 +20,8 @@ import dataclasses
 import logging
 import math
 import time
-from collections.abc import Callable, Iterable
-from typing import Any
+from collections.abc import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numba
 import numpy as np
@@ -33,6 +33,7 @@ from ._kernels.contacts import rolling_work
 from ._kernels.history import active_rows, carry_rows
 from ._kernels.integrate import drift, integration_kernels, kick, total_forces
 from ._kernels.surfaces import wall_candidates as wall_candidates_kernel
+from ._kernels.triangles import mesh_contacts, triangle_candidates
 from ._kernels.twins import use_parallel
 from .boundaries import PeriodicBox
 from .contact import ContactModel
@@ -50,6 +51,9 @@ from .portable import require as require_portable
 from .timestep import accuracy_time_step, auto_time_step, check_time_step, contact_types, expected_impact_speed
 from .wall_motion import WallMotion
 from .walls import Walls
+
+if TYPE_CHECKING:
+    from .mesh import MeshWall
 
 __all__ = ["Simulation", "STATE_MEMBERS"]
 
@@ -106,12 +110,15 @@ class Simulation:
         their contacts enter the time step and the derived contact constants
     wall_displacement : {wall index: (times (T,) [s], displacements (T, 3) [m])}: walls whose position is
         given as a table (:class:`graindem.wall_motion.WallMotion`)
+    meshes : triangle meshes placed as walls (:class:`graindem.mesh.MeshWall`): their triangles follow the
+        walls, mesh b's with body number b; each is checked (:meth:`graindem.mesh.TriangleMesh.quality`)
+        before any work starts
     settings : options given one by one instead, or changed from ``options`` (``dt=1e-5, gravity=(0, 0, -9.81)``)
     """
 
     def __init__(self, particles: Particles, walls: Walls | None, contact: ContactModel,
                  options: Options | None = None, *, expected: Particles | None = None,
-                 wall_displacement: dict | None = None, **settings: Any):
+                 wall_displacement: dict | None = None, meshes: Sequence[MeshWall] = (), **settings: Any):
         self.options = (options or Options()).replaced(**settings)
         """How it runs (:class:`graindem.options.Options`)."""
         o = self.options
@@ -129,6 +136,12 @@ class Simulation:
         self.books = EnergyLedger(o.energy_ledger)
         self.guards = Guards(o.max_overlap_fraction, o.allow_unphysical)
         self.warnings: list[str] = []
+        self.meshes = list(meshes)
+        """The meshes among the walls (:class:`graindem.mesh.MeshWall`); :attr:`mesh_rows` says which walls."""
+        self.mesh_rows: list[range] = []
+        """The wall indices of each mesh's triangles."""
+        if self.meshes:
+            wall_displacement = self._place_meshes(dict(wall_displacement or {}), o.dimension)
         if o.dimension == 2:
             check_planar(particles, self.walls, self.gravity)
 
@@ -209,6 +222,32 @@ class Simulation:
         self.guards.check_contacts(self, *self.forces.last_guard)
         self.books.start = self.energy_ledger() if self.ledger else None
 
+    def _place_meshes(self, wall_displacement: dict, dimension: int) -> dict:
+        """Append the meshes' triangles to the walls, after checking each mesh against the particles; returns
+        the walls' displacement tables with the meshes' (one table for all of a mesh's triangles)."""
+        if dimension == 2:
+            raise InputError("meshes need dimension = 3", key="mesh")
+        p = self.particles
+        domain = np.stack([p.position.min(axis=0), p.position.max(axis=0)]) if len(p) > 1 else None
+        radius = float(p.radius.min()) if len(p) else None
+        pieces = [self.walls]
+        first = len(self.walls)
+        for body, placed in enumerate(self.meshes):
+            report = placed.mesh.quality(radius, domain)
+            report.raise_errors(f"mesh[{body}]")
+            for warning in report.warnings:
+                self.warn(warning)
+            triangles = placed.walls(body)
+            self.mesh_rows.append(range(first, first + len(triangles)))
+            if placed.displacement is not None:
+                wall_displacement[tuple(self.mesh_rows[-1])] = placed.displacement
+            pieces.append(triangles)
+            first += len(triangles)
+        self.walls = pieces[0]
+        for piece in pieces[1:]:
+            self.walls = self.walls.concatenate(piece)
+        return wall_displacement
+
     def _kernels_used(self) -> list:
         """The compiled kernels that the steps of this run call (what :mod:`graindem.compiling` counts)."""
         par = self.parallel_kernels
@@ -216,6 +255,8 @@ class Simulation:
                 *integration_kernels(self.threads)]
         if len(self.walls):
             used += [self.forces.loops.wall_forces, wall_candidates_kernel]
+        if self.meshes:
+            used += [mesh_contacts.pick(par), triangle_candidates.pick(par)]
         if len(self.particles) > ALL_PAIRS_UP_TO:
             used.append(find_pairs.pick(par))
         if self.forces.flags.rolling and self.ledger:

@@ -18,9 +18,9 @@ class WallMotion:
     Parameters
     ----------
     walls : the walls (their point, normal, edge, centre and velocity change as they move)
-    displacement : {wall index: (times (T,) [s], displacements (T, 3) [m])}: walls whose position is given
-        as a table, point(t) = point + d(t), linear between the rows and held after the last; their velocity
-        is the slope of the table
+    displacement : {wall index, or a tuple of them: (times (T,) [s], displacements (T, 3) [m])}: walls whose
+        position is given as a table, point(t) = point + d(t), linear between the rows and held after the last;
+        their velocity is the slope of the table
     particles : the particles at the start (how far a turning wall reaches into them)
 
     Attributes
@@ -30,15 +30,18 @@ class WallMotion:
     """
 
     MEMBERS = ("point", "normal", "centre", "velocity", "travel")
-    """What a checkpoint holds of the walls (:meth:`saved`): what their motion changes."""
+    """What a checkpoint holds of the walls (:meth:`saved`): what their motion changes. It also holds their
+    ``edge`` and ``span`` (turned with a plate or a mesh), which files from before graindem saved them lack:
+    those continue with the scenario's."""
 
     def __init__(self, walls: Walls, displacement: dict | None, particles: Particles):
         self.walls = walls
-        # walls whose point follows a table of displacements (piecewise linear in time) from where they start
-        self._tables = {int(k): (np.asarray(t, float), np.asarray(d, float).reshape(-1, 3))
-                        for k, (t, d) in (displacement or {}).items()}
+        # walls whose point follows a table of displacements (piecewise linear in time) from where they start;
+        # a key may be a tuple of wall indices that share one table (a mesh's triangles)
+        self._tables = [(np.atleast_1d(np.asarray(k, dtype=np.int64)), np.asarray(t, float),
+                         np.asarray(d, float).reshape(-1, 3)) for k, (t, d) in (displacement or {}).items()]
         self._origin = walls.point.copy()
-        for k, (t, d) in self._tables.items():
+        for k, t, d in self._tables:
             start = np.array([np.interp(0.0, t, d[:, a]) for a in range(3)])
             walls.point[k] += start
             walls.centre[k] += start
@@ -52,13 +55,14 @@ class WallMotion:
         """Move the walls through the step dt [s] that ends at ``t_next`` [s] (velocity, displacement tables,
         turning), and add to :attr:`travel` how far a wall's surface may have closed on a particle in it."""
         wl = self.walls
-        targets = {}
-        for k, (times, disp) in self._tables.items():
-            targets[k] = self._origin[k] + np.array([np.interp(t_next, times, disp[:, a]) for a in range(3)])
-            wl.velocity[k] = (targets[k] - wl.point[k]) / dt
+        targets = []
+        for k, times, disp in self._tables:
+            target = self._origin[k] + np.array([np.interp(t_next, times, disp[:, a]) for a in range(3)])
+            wl.velocity[k] = (target - wl.point[k]) / dt
+            targets.append((k, target))
         wl.point += dt * wl.velocity
         wl.centre += dt * wl.velocity
-        for k, target in targets.items():
+        for k, target in targets:
             wl.point[k] = target
         if self._turning.any():
             wl.turn(dt, self._turning)
@@ -77,7 +81,9 @@ class WallMotion:
         speed = np.select([wl.shape == PLANE, wl.shape == CYLINDER], [np.abs(along), across],
                           np.linalg.norm(wl.velocity, axis=1))
         if np.any(self._turning) and len(p):
-            reach = np.array([np.max(np.linalg.norm(p.position - c, axis=1)) for c in wl.centre[self._turning]])
+            # once per centre: the triangles of a turning mesh share theirs
+            centres, which = np.unique(wl.centre[self._turning], axis=0, return_inverse=True)
+            reach = np.array([np.max(np.linalg.norm(p.position - c, axis=1)) for c in centres])[which.ravel()]
             speed[self._turning] += np.linalg.norm(wl.omega[self._turning], axis=1) * (reach + p.radius.max())
         return float(speed.max(initial=0.0))
 
@@ -85,9 +91,10 @@ class WallMotion:
         """Where the walls are, how they move and their travel since the last rebuild (:data:`MEMBERS`)."""
         wl = self.walls
         return {"point": wl.point, "normal": wl.normal, "centre": wl.centre, "velocity": wl.velocity,
-                "travel": np.array(self.travel)}
+                "edge": wl.edge, "span": wl.span, "travel": np.array(self.travel)}
 
     def load(self, saved: dict[str, NDArray]) -> None:
-        for name in ("point", "normal", "centre", "velocity"):
-            getattr(self.walls, name)[...] = saved[name]
+        for name in ("point", "normal", "centre", "velocity", "edge", "span"):
+            if name in saved:
+                getattr(self.walls, name)[...] = saved[name]
         self.travel = float(saved["travel"])

@@ -55,6 +55,7 @@ from .layout import (
     ROLLING_EPSD,
     ROLLING_MODEL,
     STORED,
+    TRIANGLE,
     WALL_WORK,
     WORST,
     WORST_ROW,
@@ -422,17 +423,20 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
     @twins(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
     def wall_forces(
         wall_pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, wall_point, wall_normal,
-        wall_shape, wall_size, wall_edge, wall_velocity, wall_omega, wall_centre, wall_material, table, hist, state,
-        correct_timing, dt, reach, adhesion_range, spin, f_pool, t_pool, first, guard, energy, report, record,
+        wall_shape, wall_size, wall_edge, wall_velocity, wall_omega, wall_centre, wall_belt, wall_material, mesh_gap,
+        table, hist, state, correct_timing, dt, reach, adhesion_range, spin, f_pool, t_pool, first, guard, energy,
+        report, record,
     ):
         """Particle-wall contacts for the candidates of the wall list, added to the buffers that
         :func:`pair_forces` has written (chunk c takes the c-th of C equal parts of the list, and the buffers of
         :func:`pair_forces`' chunk c).
 
         wall_pairs (Q, 2) (:data:`graindem._kernels.layout.INDEX`) holds (particle i, -1 - wall k); the walls'
-        geometry is that of :func:`graindem._kernels.surfaces.wall_gap`. The wall is a body of infinite radius and
-        mass: m_eff = m_i, lever arm on the particle only, and the wall's surface velocity at the contact point,
-        ``wall_velocity + wall_omega x (x_c - wall_centre)``, enters the relative one. A particle whose centre
+        geometry is that of :func:`graindem._kernels.surfaces.wall_gap`, a triangle's that which
+        :func:`graindem._kernels.triangles.mesh_contacts` left in its row of ``mesh_gap`` (Q, GAP_WIDTH). The wall
+        is a body of infinite radius and mass: m_eff = m_i, lever arm on the particle only, and the wall's surface
+        velocity at the contact point, ``wall_velocity + wall_omega x (x_c - wall_centre) + wall_belt``, enters
+        the relative one. A particle whose centre
         is behind the wall is marked CROSSED. reach, adhesion_range, report and record are those of
         :func:`pair_forces`; guard (C, NGUARD) and energy (C, NENERGY) receive per chunk what they do there, for
         these contacts.
@@ -457,13 +461,18 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
                 # unsigned indices, as in pair_forces
                 i = np.uint64(wall_pairs[q, 0])
                 k = np.uint64(-1 - wall_pairs[q, 1])
-                h, nk = wall_gap(x, i, radius[i], wall_point, wall_normal, wall_shape, wall_size, wall_edge, k)
+                if wall_shape[k] == TRIANGLE:
+                    h = mesh_gap[q, 0]
+                    nk = (mesh_gap[q, 1], mesh_gap[q, 2], mesh_gap[q, 3])
+                else:
+                    h, nk = wall_gap(x, i, radius[i], wall_point, wall_normal, wall_shape, wall_size, wall_edge, k)
                 li = radius[i] - 0.5 * h
                 # the wall's surface velocity at the contact point
-                vwall = add(load(wall_velocity, k),
+                vwall = add(add(load(wall_velocity, k), load(wall_belt, k)),
                             cross(load(wall_omega, k), sub(axpy(-li, nk, load(x, i)), load(wall_centre, k))))
                 cut = ((reach + tau * abs(dot(vwall, nk))) if correct_timing else 0.0) + adhesion_range
-                if h <= -cut or inv_mass[i] == 0.0:
+                # written so that a triangle the mesh pass refused (h = -inf, and so NaN in cut) is open too
+                if not h > -cut or inv_mass[i] == 0.0:
                     if state[q] != IDLE:
                         released, broken = open_contact(hist, q, table[material[i], wall_material[k]], radius[i], 0.0,
                                                         extended)

@@ -97,6 +97,8 @@ RECTANGLE = 2
 """A finite rectangle: half widths size[0] along its edge and size[1] along normal x edge."""
 DISC = 3
 """A finite disc of radius size[0]."""
+TRIANGLE = 4
+"""A triangle of a mesh: vertices point, point + edge, point + span (:mod:`graindem._kernels.triangles`)."""
 
 # --- the contact history: what a contact carries from one step to the next (and across rebuilds) ----------
 # Whether it acted in the last step is its state (one byte), and what outputs alone read is in the report,

@@ -6,7 +6,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .layout import CYLINDER, INDEX, PLANE, RECTANGLE
+from .layout import CYLINDER, INDEX, PLANE, RECTANGLE, TRIANGLE
 from .vec3 import axpy, cross, dot, load, scale, sub
 
 
@@ -54,7 +54,7 @@ def wall_gap(x, i, r_i, point, normal, shape, size, edge, k):
 @njit(cache=True, error_model="numpy")
 def wall_candidates(x, radius, point, normal, shape, size, edge, skin):
     """(Q, 2) rows (i, -1 - k) (:data:`graindem._kernels.layout.INDEX`) for every particle i closer than skin to
-    touching wall k, sorted by (i, k).
+    touching wall k, sorted by (i, k); triangles are left to :func:`graindem._kernels.triangles.triangle_candidates`.
 
     A plane, the common wall, takes a loop of its own with its gap written out (the plane case of
     :func:`wall_gap`): through the general function, whose other shapes return a normal too, the search took
@@ -64,6 +64,8 @@ def wall_candidates(x, radius, point, normal, shape, size, edge, skin):
     near = np.zeros((n, m), np.bool_)
     count = 0
     for k in range(m):
+        if shape[k] == TRIANGLE:  # a mesh's: graindem._kernels.triangles.triangle_candidates
+            continue
         if shape[k] == PLANE:
             pk = load(point, k)
             nk = load(normal, k)

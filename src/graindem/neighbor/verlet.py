@@ -8,8 +8,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._kernels.history import carry_rows, contact_keys
-from .._kernels.layout import INDEX
+from .._kernels.layout import INDEX, TRIANGLE
 from .._kernels.surfaces import wall_candidates as _wall_candidates
+from .._kernels.triangles import triangle_candidates
 from ..walls import Walls
 from .brute_force import brute_force_pairs
 from .cell_list import cell_list_pairs
@@ -36,11 +37,19 @@ def remap_history(
 
 
 def wall_candidates(x: NDArray[np.float64], radius: NDArray[np.float64], walls: Walls,
-                    skin: float) -> NDArray[np.int32]:
-    """(Q, 2) rows (i, -1 - k) for every particle i within ``skin`` [m] of touching wall k, sorted."""
+                    skin: float, parallel: bool = False) -> NDArray[np.int32]:
+    """(Q, 2) rows (i, -1 - k) for every particle i within ``skin`` [m] of touching wall k, sorted; the
+    triangles of meshes through their own broad phase (``parallel`` picks its compiled version)."""
     if len(walls) == 0 or x.shape[0] == 0:
         return np.zeros((0, 2), INDEX)
-    return _wall_candidates(x, radius, walls.point, walls.normal, walls.shape, walls.size, walls.edge, skin)
+    rows = _wall_candidates(x, radius, walls.point, walls.normal, walls.shape, walls.size, walls.edge, skin)
+    if not np.any(walls.shape == TRIANGLE):
+        return rows
+    cell = float(radius.max()) + skin
+    on_meshes = triangle_candidates.pick(parallel)(x, radius, walls.shape, walls.point, walls.edge, walls.span,
+                                                   walls.normal, skin, cell)
+    rows = np.concatenate([rows, on_meshes])
+    return rows[np.lexsort((-rows[:, 1], rows[:, 0]))]
 
 
 class VerletList:
@@ -93,6 +102,6 @@ class VerletList:
             self.pairs = cell_list_pairs(x, radius, self.skin, capacity_hint=self._capacity_hint(len(x)),
                                          threads=self.threads, box_lo=self.box_lo, period=self.period,
                                          shear=shear, parallel=self.parallel)
-        self.wall_pairs = wall_candidates(x, radius, walls, self.skin)
+        self.wall_pairs = wall_candidates(x, radius, walls, self.skin, bool(self.parallel))
         self.reference_position = x.copy()
         self.builds += 1
