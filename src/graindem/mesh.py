@@ -250,7 +250,8 @@ def _open_seams(mesh: TriangleMesh, unique: NDArray, uses: NDArray, out: MeshQua
         gap = float(np.linalg.norm(mesh.vertices[a] - mesh.vertices[b]))
         out.warnings.append(f"mesh {mesh.name!r}: {len(near)} pair(s) of open-edge vertices lie within 1e-3 of the "
                             f"mesh's size of each other, the first {int(a)} and {int(b)} ({gap:.3g} m apart): an "
-                            f"unwelded seam; pass weld = {2 * gap / mesh.size:.2g} (a fraction of the size) to close it")
+                            f"unwelded seam; pass weld = {2 * gap / mesh.size:.2g} (a fraction of the size) to "
+                            "close it")
 
 
 def _winding(mesh: TriangleMesh, which: NDArray, uses: NDArray, out: MeshQuality) -> None:

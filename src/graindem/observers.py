@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .io import CsvSeries, Hdf5Series, PvdCollection, checkpoint_name, write_checkpoint, write_vtu
 
@@ -204,17 +205,20 @@ class ThermoCsv(Observer):
     simulation keeps none), the largest overlap over radius, the force on each wall and its torque about the
     wall's centre, and the wall-clock speed since the last row (particle-steps per second)."""
 
-    def __init__(self, path: str | Path, n_walls: int, every: int = 1, interval: float | None = None):
+    def __init__(self, path: str | Path, sim, every: int = 1, interval: float | None = None):
         super().__init__(every, interval)
-        walls = [f"wall{k}_f{a}" for k in range(n_walls) for a in "xyz"]
-        torques = [f"wall{k}_t{a}" for k in range(n_walls) for a in "xyz"]
+        self._plain = sim.mesh_rows[0].start if sim.meshes else len(sim.walls)  # the walls before the meshes
+        names = [f"wall{k}" for k in range(self._plain)] + [m.name for m in sim.meshes]
+        walls = [f"{name}_f{a}" for name in names for a in "xyz"]
+        torques = [f"{name}_t{a}" for name in names for a in "xyz"]
         columns = ["step", "time", "particles", "pair_contacts", "wall_contacts", "mean_coordination",
                    *EnergyCsv.KEYS, "max_overlap_ratio", *walls, *torques, "particle_steps_per_s"]
         units = (["-", "s", "-", "-", "-", "-"] + ["J"] * len(EnergyCsv.KEYS) + ["-"] + ["N"] * len(walls)
                  + ["N m"] * len(torques) + ["1/s"])
         self.series = CsvSeries(path, columns, units, "graindem thermo log; wall forces are those the "
-                                "particles exert on each wall, wall torques theirs about the wall's centre; the "
-                                "speed is wall clock since the last row",
+                                "particles exert on each wall (a mesh: on all its triangles), wall torques theirs "
+                                "about the wall's centre (a mesh's reference point); the speed is wall clock "
+                                "since the last row",
                                 integers=("step", "particles", "pair_contacts", "wall_contacts"))
         self._clock = (time.perf_counter(), 0)
 
@@ -229,8 +233,21 @@ class ThermoCsv(Observer):
         row = [sim.step_count, sim.time, len(sim.particles), stats["pair_contacts"], stats["wall_contacts"],
                stats["mean_coordination"], *(ledger.get(k, math.nan) for k in EnergyCsv.KEYS),
                stats["max_overlap_ratio"],
-               *stats["wall_force"].ravel(), *stats["wall_torque"].ravel(), speed]
+               *self._bodies(sim, stats["wall_force"]).ravel(),
+               *self._bodies(sim, stats["wall_torque"], stats["wall_force"]).ravel(), speed]
         self.series.write(np.array([row]))
+
+    def _bodies(self, sim, per_wall: NDArray, force: NDArray | None = None) -> NDArray:
+        """(bodies, 3): the rows of the walls before the meshes, then each mesh's sum; with ``force``, the
+        torques are moved from the mesh's centre to its reference point."""
+        rows = [per_wall[:self._plain]]
+        for placed, span in zip(sim.meshes, sim.mesh_rows, strict=True):
+            total = per_wall[span.start:span.stop].sum(axis=0)
+            if force is not None and placed.reference is not None:
+                shift = sim.walls.centre[span.start] - np.asarray(placed.reference, dtype=np.float64)
+                total = total + np.cross(shift, force[span.start:span.stop].sum(axis=0))
+            rows.append(total[None, :])
+        return np.concatenate(rows)
 
     def close(self) -> None:
         self.series.close()

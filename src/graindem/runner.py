@@ -15,6 +15,7 @@ from pathlib import Path
 
 from .errors import GraindemError, InputError, Interrupted
 from .io import atomic_write_json, read_checkpoint
+from .mesh_loads import MeshVtkWriter
 from .observers import CheckpointWriter, ContactCsv, EnergyCsv, Hdf5Writer, ParticleCsv, ThermoCsv, VtkWriter
 from .progress import ProgressBar
 from .scenario import Scenario, parse_scenario
@@ -85,9 +86,12 @@ def run_scenario(scenario: Scenario | None, out_dir: str | Path, *, allow_unphys
     if output["energy"]:
         observers.append(EnergyCsv(out / "energy.csv", **trigger))
     if output["thermo"]:
-        observers.append(ThermoCsv(out / "thermo.csv", len(sim.walls), **trigger))
+        observers.append(ThermoCsv(out / "thermo.csv", sim, **trigger))
     if output["vtk"]:
         observers.append(VtkWriter(out / "vtk", **trigger))
+        if sim.meshes:
+            observers.append(MeshVtkWriter(out / "vtk", [m.name for m in sim.meshes], **trigger,
+                                           average=output["mesh_average"]))
     if output["hdf5"]:
         observers.append(Hdf5Writer(out / "particles.h5", sim, **trigger))
     if progress:

@@ -23,6 +23,7 @@ from .inlet import Inlet
 from .io import atomic_write_text, read_lammps_data, read_particles_csv
 from .keys import Key, check_value, suggest, validate_table
 from .materials import Material
+from .mesh import MeshWall, read_mesh
 from .options import OPTION_KEYS, Options
 from .particles import Particles
 from .simulation import Simulation
@@ -120,6 +121,27 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "displacement": Key("table4", "instead of velocity: rows [t, dx, dy, dz] [s, m] of the wall's displacement "
                                       "from point, linear in between and held after the last row"),
     },
+    "mesh": {
+        "file": Key("str", "a surface mesh: STL (binary or ASCII), OBJ, PLY, ... relative to the scenario",
+                    required=True),
+        "name": Key("str", "how outputs name it; default: the file's stem"),
+        "scale": Key("float", "multiplies the file's coordinates into metres: 1e-3 for a file in mm", 1.0,
+                     exclusive_minimum=0.0),
+        "rotation_axis": Key("vec3", "the axis (through the origin) it is turned about after scaling",
+                             (0.0, 0.0, 1.0)),
+        "rotation_angle": Key("float", "how far it is turned about rotation_axis [degrees]", 0.0),
+        "offset": Key("vec3", "where it is moved after turning [m]", (0.0, 0.0, 0.0)),
+        "weld": Key("float", "vertices closer than this fraction of its size are one", 1e-6, minimum=0.0),
+        "material": Key("str", "name of a [[material]]"),
+        "velocity": Key("vec3", "velocity of the mesh [m/s]", (0.0, 0.0, 0.0)),
+        "omega": Key("vec3", "angular velocity about centre [rad/s] (with velocity: both)", (0.0, 0.0, 0.0)),
+        "centre": Key("vec3", "the point it turns about [m]; default: the centre of its bounding box"),
+        "belt": Key("vec3", "a conveyor's surface velocity [m/s]: drags the particles, the mesh stays",
+                    (0.0, 0.0, 0.0)),
+        "displacement": Key("table4", "instead of velocity: rows [t, dx, dy, dz] [s, m] of its displacement, "
+                                      "linear in between and held after the last row"),
+        "reference": Key("vec3", "the point its torque is reported about [m]; default: centre"),
+    },
     # the ranges of a material's values are checked by graindem.Material, which the Python API uses too
     "material": {
         "name": Key("str", "how particles and walls refer to it", required=True),
@@ -154,12 +176,15 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "energy": Key("bool", "write energy.csv, the energy ledger", True),
         "thermo": Key("bool", "write thermo.csv: counts, coordination, energies, overlaps, wall forces, speed",
                       True),
-        "vtk": Key("bool", "write particles.pvd and contacts.pvd with vtk/*.vtu frames, for ParaView", False),
+        "vtk": Key("bool", "write particles.pvd and contacts.pvd with vtk/*.vtu frames, for ParaView (and "
+                           "NAME.pvd of each mesh, with per-triangle force and stresses)", False),
+        "mesh_average": Key("int", "the mesh frames' stresses are means over this many samples per frame", 1,
+                            minimum=1),
         "hdf5": Key("bool", "write particles.h5 (HDF5, one dataset per field)", False),
     },
 }
 TABLES = ("simulation", "contact", "checkpoint", "output")
-ARRAYS = ("particle", "fill", "inlet", "wall", "material", "material_pair")
+ARRAYS = ("particle", "fill", "inlet", "wall", "mesh", "material", "material_pair")
 
 
 def _one_of(values: dict[str, Any], names: tuple[str, ...], path: str, what: str) -> str:
@@ -188,6 +213,7 @@ class Scenario:
     pair_overrides: tuple = ()  # (a, b, ((key, value), ...)) per [[material_pair]]
     inlets: tuple = ()  # validated [[inlet]] tables with their material index
     wall_displacement: dict | None = None  # wall index -> (times, displacements) of [[wall]] displacement
+    meshes: tuple = ()  # the [[mesh]] tables as graindem.mesh.MeshWall
 
     def make_inlets(self) -> list[Inlet]:
         """The updaters of the [[inlet]] tables."""
@@ -206,7 +232,7 @@ class Scenario:
             options = options.replaced(allow_unphysical=allow_unphysical)
         return Simulation(self.particles.copy(), self.walls.copy(), self.contact_law(), options,
                           expected=_concatenate([inlet.template() for inlet in self.make_inlets()]),
-                          wall_displacement=self.wall_displacement)
+                          wall_displacement=self.wall_displacement, meshes=self.meshes)
 
     def contact_law(self) -> ContactModel:
         """The contact model of ``[contact]`` (:mod:`graindem.contact.presets`), with the materials and the
@@ -319,6 +345,8 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
     wall_displacement = {k: (np.array([row[0] for row in w["displacement"]]),
                              np.array([row[1:] for row in w["displacement"]]))
                          for k, w in enumerate(wall_rows) if w["displacement"] is not None}
+    meshes = tuple(_mesh(row, path, names, source, PRESETS[model].needs_materials)
+                   for path, row in _array_rows(data.get("mesh", []), "mesh"))
     checkpoint = tables["checkpoint"] if "checkpoint" in data else None
     if checkpoint is not None and checkpoint["every"] is None:
         raise InputError("is required in [checkpoint] (steps between checkpoints)", key="checkpoint.every")
@@ -335,7 +363,7 @@ def parse_scenario(data: dict[str, Any], source: Path | None = None) -> Scenario
                                  "placed onto another's periodic image", key=f"inlet[{k}].box_min")
     scenario = Scenario(tables["simulation"], contact, particles, walls, tables["output"], source, materials,
                         checkpoint, data, _pair_overrides(data.get("material_pair", []), names), inlets,
-                        wall_displacement)
+                        wall_displacement, meshes)
     scenario.contact_law()  # the model's own checks, before any work starts
     return scenario
 
@@ -410,6 +438,29 @@ def _wall(raw: Any, path: str) -> dict[str, Any]:
     w["direction"] = w[needs[0]]
     w["size"] = w["half_widths"][:2] if kind == "rectangle" else (w["radius"] or 0.0, 0.0)
     return w
+
+
+def _mesh(row: dict[str, Any], path: str, names: dict[str, int], source: Path | None, needs_material: bool) -> MeshWall:
+    """One validated [[mesh]]: read, welded and placed (its quality is checked against the particles when the
+    simulation is built)."""
+    file = Path(row["file"])
+    if not file.is_absolute() and source is not None:
+        file = source.parent / file
+    if row["material"] is None and needs_material:
+        raise InputError("this contact model needs every mesh's material", key=f"{path}.material")
+    if row["displacement"] is not None and any(row["velocity"]):
+        raise InputError("give either a velocity or a displacement table, not both", key=f"{path}.displacement")
+    try:
+        mesh = read_mesh(file, row["name"], weld=row["weld"]).placed(
+            row["scale"], row["rotation_axis"], math.radians(row["rotation_angle"]), row["offset"])
+    except InputError as error:
+        raise InputError(str(error).split(": ", 1)[-1], key=f"{path}.{error.key or 'file'}") from None
+    table = row["displacement"]
+    return MeshWall(mesh, 0 if row["material"] is None else _material_index(names, row["material"],
+                                                                            f"{path}.material"),
+                    row["velocity"], row["omega"], row["centre"], row["belt"],
+                    None if table is None else (np.array([r[0] for r in table]), np.array([r[1:] for r in table])),
+                    row["reference"])
 
 
 def _pair_overrides(raw: Any, names: dict[str, int]) -> tuple:

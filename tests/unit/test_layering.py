@@ -17,6 +17,8 @@ LONG_SIGNATURES = {
     ("_kernels/contacts.py", "pair_forces"), ("_kernels/contacts.py", "wall_forces"),
     ("_kernels/contacts.py", "_rolling"), ("_kernels/contacts.py", "_settle"), ("_kernels/contacts.py", "_store_chunk"),
     ("_kernels/law.py", "contact_force"), ("_kernels/cells.py", "_scan_column"),
+    ("_kernels/triangles.py", "mesh_contacts"), ("_kernels/triangles.py", "_particle_rows"),
+    ("_kernels/triangles.py", "_near"),
 }
 """Functions allowed more than MAX_PARAMETERS parameters, each with its reason."""
 OVER_LENGTH: dict[str, str] = {}
