@@ -29,10 +29,10 @@ class WallMotion:
     travel : how far a wall's surface may have closed on a particle since the last neighbour rebuild [m]
     """
 
-    MEMBERS = ("point", "normal", "centre", "velocity", "travel")
-    """What a checkpoint holds of the walls (:meth:`saved`): what their motion changes. It also holds their
-    ``edge`` and ``span`` (turned with a plate or a mesh), which files from before graindem saved them lack:
-    those continue with the scenario's."""
+    MEMBERS = ("point", "normal", "centre", "velocity", "edge", "span", "travel")
+    """What a checkpoint holds of the walls (:meth:`saved`): what their motion changes. Files from before
+    graindem saved ``edge`` and ``span`` (which a turning plate or mesh turns) lack them: those continue with
+    the scenario's (:data:`graindem.io.checkpoint.ADDED_LATER`)."""
 
     def __init__(self, walls: Walls, displacement: dict | None, particles: Particles):
         self.walls = walls

@@ -12,7 +12,7 @@ from graindem import InputError, parse_scenario
 from graindem._kernels.layout import DEFICIT, FN_APPLIED, NHIST
 from graindem.cli import main
 from graindem.io import read_checkpoint, write_checkpoint
-from graindem.io.checkpoint import FORMAT, MEMBERS, VERSION
+from graindem.io.checkpoint import ADDED_LATER, FORMAT, MEMBERS, VERSION
 
 FORMAT_1 = Path(__file__).parent / "data" / "checkpoint-format-1.npz"
 """A checkpoint of the format graindem-checkpoint-1 (format version 1, before checkpoints had a member
@@ -174,7 +174,7 @@ def test_a_checkpoint_without_a_version_is_of_version_1_and_continues(tmp_path):
         written = {k: data[k] for k in data.files}
     assert "version" not in written and str(written["format"]) == "graindem-checkpoint-1"
     text, state = read_checkpoint(FORMAT_1)
-    assert set(state) == set(MEMBERS) - {"format", "version", "scenario"}
+    assert set(state) == set(MEMBERS) - {"format", "version", "scenario", *ADDED_LATER}
     for old, now in (("force_previous", "forces.previous_force"), ("wall_travel", "walls.travel"),
                      ("dissipation", "ledger.dissipation"), ("pairs.history", "pairs.history")):
         assert np.array_equal(written[old], state[now])
@@ -183,7 +183,8 @@ def test_a_checkpoint_without_a_version_is_of_version_1_and_continues(tmp_path):
     sim.load_state(state)
     write_checkpoint(tmp_path / "rewritten.npz", sim.state(), text)
     rewritten = read_checkpoint(tmp_path / "rewritten.npz")[1]
-    assert set(state) == set(rewritten) and all(np.array_equal(state[k], rewritten[k]) for k in state)
+    assert set(state) | set(ADDED_LATER) == set(rewritten)
+    assert all(np.array_equal(state[k], rewritten[k]) for k in state)
     again = parse_scenario(json.loads(text)).build()
     again.load_state(rewritten)
     for s in (sim, again):

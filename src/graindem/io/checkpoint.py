@@ -43,6 +43,10 @@ version 2 names each as ``piece.member`` (:data:`graindem.simulation.STATE_MEMBE
 MEMBERS = ("format", "version", "scenario", *STATE_MEMBERS)
 """The members every checkpoint of this version holds; besides them only the counters of inlets (``inlet.*``)."""
 
+ADDED_LATER = ("walls.edge", "walls.span")
+"""Members of version 2 that its first files lack; without them the walls' edges are the scenario's (right
+for every run whose plates and meshes do not turn, the only runs before graindem saved them)."""
+
 _VERSION_1_NAMES = {
     "force": "forces.force", "torque": "forces.torque", "force_previous": "forces.previous_force",
     "torque_previous": "forces.previous_torque", "reference_position": "neighbors.reference_position",
@@ -146,7 +150,8 @@ def _read(path: Path) -> tuple[str, dict[str, np.ndarray]]:
         header = {name: _member(data, name) for name in ("format", "version") if name in data.files}
         version = _version(header) if "format" in header else VERSION
         arrays = {**header, **{name: _member(data, name) for name in data.files if name not in header}}
-    missing = [name for name in (_VERSION_1_MEMBERS if version == 1 else MEMBERS) if name not in arrays]
+    missing = [name for name in (_VERSION_1_MEMBERS if version == 1 else MEMBERS)
+               if name not in arrays and name not in ADDED_LATER]
     if missing:
         listed = ", ".join(missing[:6]) + (f" and {len(missing) - 6} more" if len(missing) > 6 else "")
         older = (" (a checkpoint of format version 1, perhaps from a graindem that did not save them yet: continue "
