@@ -15,6 +15,7 @@ tolerances are relative to the mesh and their messages name the triangle and the
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -156,7 +157,9 @@ def read_mesh(path: str | Path, name: str | None = None, *, weld: float = WELD_R
         raise InputError(f"no mesh file {str(path)!r}: give the path of an STL file, relative to the scenario",
                          key="file")
     try:
-        data = meshio.read(path)
+        with warnings.catch_warnings():  # meshio tests an ASCII file for the binary layout with an overflow
+            warnings.simplefilter("ignore", RuntimeWarning)
+            data = meshio.read(path)
     except Exception as error:  # meshio raises its own ReadError and whatever its parsers do
         raise InputError(f"cannot read {str(path)!r} as a surface mesh: {error}", key="file") from None
     triangles = [block.data for block in data.cells if block.type == "triangle"]
@@ -181,7 +184,8 @@ class MeshQuality:
     def of(cls, mesh: TriangleMesh, particle_radius: float | None, domain: ArrayLike | None) -> MeshQuality:
         """Degenerate and sliver triangles, duplicates, non-manifold and free edges, seams left open, winding,
         a bounding box that does not fit the domain (the mm/m mistake), triangles small against the particles.
-        ``domain`` is (2, 3) the lower and upper corner of where the particles are [m]."""
+        ``domain`` is (2, 3) the lower and upper corner of where the particles are [m] (a factor of 1000 between
+        its size and the mesh's is an error, of 100 a warning)."""
         out = cls(triangles=len(mesh.faces))
         name = mesh.name
         areas = mesh.areas()
@@ -189,7 +193,7 @@ class MeshQuality:
         squares = (np.sum((b - a) ** 2, axis=1) + np.sum((c - b) ** 2, axis=1) + np.sum((a - c) ** 2, axis=1))
         degenerate = np.flatnonzero(areas <= 1e-12 * mesh.size ** 2)
         if degenerate.size:
-            out.errors.append(f"mesh {name!r}: {degenerate.size} triangle(s) without area, the first "
+            out.errors.append(f"mesh {name!r}: {degenerate.size} triangle(s) without area, the first triangle "
                               f"{int(degenerate[0])} (corners on a line, or merged by the welding): remove them in "
                               "the CAD export")
         quality = np.divide(4.0 * np.sqrt(3.0) * areas, squares, out=np.zeros_like(areas), where=squares > 0)
@@ -215,9 +219,13 @@ class MeshQuality:
         if domain is not None:
             lo, hi = np.asarray(domain, dtype=np.float64).reshape(2, 3)
             extent = float(np.linalg.norm(hi - lo))
-            if extent > 0.0 and not 1e-2 < mesh.size / extent < 1e2:
-                out.errors.append(f"mesh {name!r} is {mesh.size:.3g} m across, the particles fill {extent:.3g} m: "
-                                  "a file in mm needs scale = 1e-3 (in inches 0.0254)")
+            ratio = mesh.size / extent if extent > 0.0 else 1.0
+            scale = (f"mesh {name!r} is {mesh.size:.3g} m across, the particles fill {extent:.3g} m: a file in mm "
+                     "needs scale = 1e-3 (in inches 0.0254)")
+            if not 1e-3 < ratio < 1e3:  # a factor of a thousand is the mm mistake
+                out.errors.append(scale)
+            elif not 1e-2 < ratio < 1e2:
+                out.warnings.append(scale)
         if particle_radius is not None and particle_radius > 0.0:
             longest = np.sqrt(np.max(np.stack([np.sum((b - a) ** 2, 1), np.sum((c - b) ** 2, 1),
                                                np.sum((a - c) ** 2, 1)]), axis=0))

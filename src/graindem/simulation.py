@@ -228,7 +228,9 @@ class Simulation:
         if dimension == 2:
             raise InputError("meshes need dimension = 3", key="mesh")
         p = self.particles
-        domain = np.stack([p.position.min(axis=0), p.position.max(axis=0)]) if len(p) > 1 else None
+        # where the particles are, grown by a diameter on each side (one particle fills its own size)
+        reach = 2.0 * float(p.radius.max(initial=0.0))
+        domain = np.stack([p.position.min(axis=0) - reach, p.position.max(axis=0) + reach]) if len(p) else None
         radius = float(p.radius.min()) if len(p) else None
         pieces = [self.walls]
         first = len(self.walls)
