@@ -45,9 +45,21 @@ class WallMotion:
             start = np.array([np.interp(0.0, t, d[:, a]) for a in range(3)])
             walls.point[k] += start
             walls.centre[k] += start
+        self.travel = 0.0
+        self.changed(particles)
+
+    def changed(self, particles: Particles) -> None:
+        """Take up velocities and angular velocities of the walls set between steps (a paddle that starts
+        to turn): which walls move and turn, and how fast they may close on the ``particles``."""
+        walls = self.walls
         self.moves = bool(np.any(walls.velocity != 0.0) or np.any(walls.omega != 0.0) or self._tables)
         self._turning = ~walls.keeps_shape()  # walls that turn out of their place
-        self.travel = 0.0
+        # the turning walls that share a centre and a velocity share them for good (a mesh's triangles): their
+        # reach into the particles is measured once per group, from its first member's centre
+        keys = np.hstack([walls.centre, walls.velocity])[self._turning]
+        _, first, self._group = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+        self._group = self._group.ravel()
+        self._representative = np.flatnonzero(self._turning)[first]
         # the walls' closing speed [m/s] when it does not change from step to step
         self._closing = None if self._tables or self._turning.any() else self.closing_speed(particles)
 
@@ -81,9 +93,8 @@ class WallMotion:
         speed = np.select([wl.shape == PLANE, wl.shape == CYLINDER], [np.abs(along), across],
                           np.linalg.norm(wl.velocity, axis=1))
         if np.any(self._turning) and len(p):
-            # once per centre: the triangles of a turning mesh share theirs
-            centres, which = np.unique(wl.centre[self._turning], axis=0, return_inverse=True)
-            reach = np.array([np.max(np.linalg.norm(p.position - c, axis=1)) for c in centres])[which.ravel()]
+            reach = np.array([np.max(np.linalg.norm(p.position - wl.centre[k], axis=1))
+                              for k in self._representative])[self._group]
             speed[self._turning] += np.linalg.norm(wl.omega[self._turning], axis=1) * (reach + p.radius.max())
         return float(speed.max(initial=0.0))
 
