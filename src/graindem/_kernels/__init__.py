@@ -21,6 +21,13 @@ from pathlib import Path
 
 import numba
 
+# OpenMP before TBB: Numba takes TBB first when a libtbb is installed (Debian's LIGGGHTS and YADE bring one),
+# and its thread pool made a 2-thread run of 2,730 spheres in a silo 10 to 50 times slower than OpenMP's on this
+# project's 2-core machines (0.01 s simulated: 3.0-16 s against 0.28-0.34 s; one thread 0.18-0.30 s). A choice
+# made in the environment is left alone.
+if not {"NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY"} & set(os.environ):
+    numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
+
 PORTABLE_FLAG = "GRAINDEM_PORTABLE"
 """Environment variable that turns off the contact loops' fast-math flags (``"1"``); read once, here. The
 kernels import nothing from the packages above them, so :mod:`graindem.portable` takes the name from here."""
