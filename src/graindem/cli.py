@@ -11,6 +11,7 @@ import argparse
 import logging
 import os
 import sys
+import tempfile
 import time
 from collections.abc import Sequence
 
@@ -75,10 +76,13 @@ def _parser() -> argparse.ArgumentParser:
                           "on a plane, the error after 10 bounces against wall time at a series of time steps "
                           "(with --json, also a PNG of the same name); cooling (with --peer lammps): Haff's law in a "
                           "granular gas of 8,000 spheres at e = 0.9 and 0.7, the error in tau against wall time, "
-                          "about 20 minutes (with --json, every run and the figure beside it)")
+                          "about 20 minutes (with --json, every run and the figure beside it); hopper-mesh (with "
+                          "--peer liggghts): 3,000 spheres discharging from a conical STL hopper, rates and wall "
+                          "clock of both codes on one core, about 4 minutes a repeat")
     ben.add_argument("--steps", type=int, default=6000, help="time steps (default 6000)")
     ben.add_argument("--threads", type=int, default=1, choices=(1, 2), help="threads (LAMMPS: MPI ranks)")
-    ben.add_argument("--peer", choices=("lammps",), help="run this peer code on the same case, alternating")
+    ben.add_argument("--peer", choices=("lammps", "liggghts"),
+                     help="run this peer code on the same case, alternating (liggghts: hopper-mesh only)")
     ben.add_argument("--repeats", type=int, default=3, help="runs of each code (default 3)")
     ben.add_argument("--energy-ledger", action="store_true",
                      help="keep graindem's energy ledger (off by default: the peer books no energy either)")
@@ -185,6 +189,19 @@ def _dispatch(args: argparse.Namespace) -> int:
             summaries = cooling_report.benchmark(lmp=lmp, out=out, report=lambda line: print(line, flush=True))
             if args.json:
                 atomic_write_json(args.json, {"summaries": summaries})
+            return 0
+        if args.case == "hopper-mesh":
+            from .experiments import hopper_mesh
+
+            if args.peer != "liggghts" or hopper_mesh.find_liggghts() is None:
+                raise InputError("the mesh hopper runs beside LIGGGHTS: add --peer liggghts (apt-get install -y "
+                                 "liggghts)", key="--peer")
+            out = os.path.dirname(os.path.abspath(args.json)) if args.json else tempfile.mkdtemp()
+            result = hopper_mesh.compare(os.path.join(out, "hopper-mesh"), repeats=args.repeats)
+            print(hopper_mesh.format_result(result))
+            if args.json:
+                atomic_write_json(args.json, result)
+                hopper_mesh.plot(result, os.path.splitext(args.json)[0] + ".png")
             return 0
         if args.case == "bounce":
             from .experiments import bounce

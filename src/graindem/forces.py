@@ -134,8 +134,12 @@ class Forces:
         if len(c.index):
             gap = c.mesh_gap() if sim.meshes else _NO_GAP
             if sim.meshes:
+                # no wall contact acts beyond this gap (the wall loop's cut: the particles' and the walls' closing
+                # within half a step, the adhesive range)
+                bound = (self.reach + 0.5 * dt * (sim.wall_motion.speed + sim.wall_motion.belt_speed)
+                         + flags.adhesion_range) * 1.01 + 1e-300
                 mesh_contacts.pick(self.parallel)(c.index, p.position, p.radius, wl.shape, wl.point, wl.edge, wl.span,
-                                                  wl.normal, wl.body, c.history, c.state, gap, self.threads)
+                                                  wl.normal, wl.body, c.history, c.state, gap, bound, self.threads)
             loops.wall_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, sim.inv_mass,
                               sim.inv_inertia, p.material, wl.point, wl.normal, wl.shape, wl.size, wl.edge,
                               wl.velocity, wl.omega, wl.centre, wl.belt, wl.material, gap, sim.table, c.history,

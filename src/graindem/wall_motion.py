@@ -27,6 +27,8 @@ class WallMotion:
     ----------
     moves : whether any wall moves (velocity, omega or a table)
     travel : how far a wall's surface may have closed on a particle since the last neighbour rebuild [m]
+    speed : how fast a wall's surface may close on a particle in the last step [m/s] (:meth:`closing_speed`)
+    belt_speed : the fastest conveyor surface velocity [m/s]
     """
 
     MEMBERS = ("point", "normal", "centre", "velocity", "edge", "span", "travel")
@@ -62,6 +64,8 @@ class WallMotion:
         self._representative = np.flatnonzero(self._turning)[first]
         # the walls' closing speed [m/s] when it does not change from step to step
         self._closing = None if self._tables or self._turning.any() else self.closing_speed(particles)
+        self.speed = self.closing_speed(particles) if self._closing is None else self._closing
+        self.belt_speed = float(np.linalg.norm(walls.belt, axis=1).max(initial=0.0))
 
     def advance(self, dt: float, t_next: float, particles: Particles) -> None:
         """Move the walls through the step dt [s] that ends at ``t_next`` [s] (velocity, displacement tables,
@@ -80,6 +84,7 @@ class WallMotion:
             wl.turn(dt, self._turning)
         closing = self.closing_speed(particles) if self._closing is None or targets else self._closing
         self.travel += dt * closing
+        self.speed = closing
 
     def closing_speed(self, particles: Particles) -> float:
         """How fast a wall's surface may close on a particle [m/s]: a plane moves along its normal, a

@@ -60,31 +60,31 @@ def wall_candidates(x, radius, point, normal, shape, size, edge, skin):
     :func:`wall_gap`): through the general function, whose other shapes return a normal too, the search took
     14 times as long (1.9 ms per rebuild for 8000 particles and five planes)."""
     n = x.shape[0]
-    m = point.shape[0]
+    walls = np.flatnonzero(shape != TRIANGLE)  # a mesh's: graindem._kernels.triangles.triangle_candidates
+    m = walls.shape[0]
     near = np.zeros((n, m), np.bool_)
     count = 0
-    for k in range(m):
-        if shape[k] == TRIANGLE:  # a mesh's: graindem._kernels.triangles.triangle_candidates
-            continue
+    for w in range(m):
+        k = walls[w]
         if shape[k] == PLANE:
             pk = load(point, k)
             nk = load(normal, k)
             for i in range(n):
                 if radius[i] - dot(sub(load(x, i), pk), nk) > -skin:
-                    near[i, k] = True
+                    near[i, w] = True
                     count += 1
         else:
             for i in range(n):
                 h, _ = wall_gap(x, i, radius[i], point, normal, shape, size, edge, k)
                 if h > -skin:
-                    near[i, k] = True
+                    near[i, w] = True
                     count += 1
     out = np.empty((count, 2), INDEX)
     q = 0
     for i in range(n):
-        for k in range(m):
-            if near[i, k]:
+        for w in range(m):
+            if near[i, w]:
                 out[q, 0] = i
-                out[q, 1] = -1 - k
+                out[q, 1] = -1 - walls[w]
                 q += 1
     return out

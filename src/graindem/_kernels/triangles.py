@@ -45,6 +45,10 @@ from .vec3 import add, axpy, dot, load, scale, sub
 EPS_RELATIVE = 1e-9
 """Two closest points nearer than this many particle radii are the same contact point."""
 
+GRID_CELLS = 2**21
+"""The most cells of the broad phase's grid (16 MiB of counts), unless there are more than an eighth as many
+particles (:func:`triangle_candidates`)."""
+
 GAP_WIDTH = 7
 """Columns of the per-row geometry the mesh pass hands the wall loop: overlap h [m] (-inf: no contact),
 unit normal (3), contact point on the surface q (3) [m]."""
@@ -127,11 +131,15 @@ def _run_start(index, q):
 
 
 @twins(cache=True, error_model="numpy")
-def mesh_contacts(index, x, radius, shape, point, edge, span, normal, body, hist, state, gap, n_chunks):
+def mesh_contacts(index, x, radius, shape, point, edge, span, normal, body, hist, state, gap, bound, n_chunks):
     """Which triangle rows of the wall list ``index`` (Q, 2) (rows (i, -1 - k), sorted) report a contact in
     this step, with their geometry in ``gap`` (Q, GAP_WIDTH) (h = -inf: no contact; rows of other walls are
     left alone), and the handover of history to rows that start to report (module docstring). ``hist`` and
     ``state`` are the wall contacts' history and state of the last step, changed in place by the handover.
+
+    A row whose gap exceeds ``bound`` [m] (at least the largest gap at which the wall loop lets a contact act)
+    takes no part: it cannot act, and it cannot be the nearer triangle that refuses a contact that can. A
+    particle with fewer than two rows within the bound needs no decision at all.
 
     Chunks of rows are cut at particle boundaries, so each particle's rows are read and written by one
     thread: no races, and the same result for any number of chunks."""
@@ -145,14 +153,15 @@ def mesh_contacts(index, x, radius, shape, point, edge, span, normal, body, hist
             e = s
             while e < n_rows and index[e, 0] == i:
                 e += 1
-            _particle_rows(s, e, i, index, x, radius, shape, point, edge, span, normal, body, hist, state, gap)
+            _particle_rows(s, e, i, index, x, radius, shape, point, edge, span, normal, body, hist, state, gap, bound)
             s = e
 
 
 @njit(cache=True, error_model="numpy")
-def _particle_rows(s, e, i, index, x, radius, shape, point, edge, span, normal, body, hist, state, gap):
+def _particle_rows(s, e, i, index, x, radius, shape, point, edge, span, normal, body, hist, state, gap, bound):
     """The mesh pass (:func:`mesh_contacts`) over rows s to e of particle i."""
     eps = EPS_RELATIVE * radius[i]
+    near = 0
     for q in range(s, e):
         k = -1 - index[q, 1]
         if shape[k] != TRIANGLE:
@@ -162,16 +171,19 @@ def _particle_rows(s, e, i, index, x, radius, shape, point, edge, span, normal, 
         for a in range(3):
             gap[q, 1 + a] = nk[a]
             gap[q, 4 + a] = qp[a]
+        near += h > -bound
+    if near < 2:
+        return
     # decide every row from the closest points of all of them, then mark the refused (h = -inf)
     refused = np.zeros(e - s, np.bool_)
     for q in range(s, e):
         k = -1 - index[q, 1]
-        if shape[k] != TRIANGLE:
+        if shape[k] != TRIANGLE or not gap[q, 0] > -bound:
             continue
         qp = (gap[q, 4], gap[q, 5], gap[q, 6])
         for q2 in range(s, e):
             k2 = -1 - index[q2, 1]
-            if q2 == q or shape[k2] != TRIANGLE or body[k2] != body[k]:
+            if q2 == q or shape[k2] != TRIANGLE or body[k2] != body[k] or not gap[q2, 0] > -bound:
                 continue
             d = sub((gap[q2, 4], gap[q2, 5], gap[q2, 6]), qp)
             if dot(d, d) <= eps * eps:
@@ -187,7 +199,7 @@ def _particle_rows(s, e, i, index, x, radius, shape, point, edge, span, normal, 
     # handover: a row that starts to report takes the history of the nearest one that stopped
     for q in range(s, e):
         k = -1 - index[q, 1]
-        if shape[k] != TRIANGLE or refused[q - s] or state[q] != IDLE:
+        if shape[k] != TRIANGLE or refused[q - s] or state[q] != IDLE or not gap[q, 0] > -bound:
             continue
         donor = -1
         nearest = radius[i] * radius[i]
@@ -213,41 +225,52 @@ def triangle_candidates(x, radius, shape, point, edge, span, normal, skin, cell)
     (the caller sorts them by particle).
 
     The broad phase bins the particles in a grid of cubes of side ``cell`` [m] (at least the largest radius
-    plus the skin) over their bounding box; each triangle visits the cells that its bounding box, grown by
-    that reach, overlaps (clipped to the grid), and tests the particles in them exactly. Triangles are taken
-    in parallel, each counting its rows before writing them, so the list is the same on every run."""
+    plus the skin) over the box where the particles' bounding box and the triangles' (grown by that reach)
+    overlap: particles elsewhere cannot touch a triangle, and grains that have left a hopper onto a wide
+    catch plane do not stretch the grid. Each triangle visits the cells that its own grown bounding box
+    overlaps and tests the particles in them exactly. A grid of more than GRID_CELLS cells (or 8 per particle,
+    if more) takes coarser cells. Triangles are taken in parallel, each counting its rows before writing
+    them, so the list is the same on every run."""
     n = x.shape[0]
     tri = np.flatnonzero(shape == TRIANGLE)
     m = tri.shape[0]
     if n == 0 or m == 0:
         return np.zeros((0, 2), INDEX)
     lo = np.empty(3)
-    dims = np.empty(3, np.int64)
+    top = np.empty(3)
     for a in range(3):
-        lo[a] = x[:, a].min() - cell
-        dims[a] = int((x[:, a].max() + cell - lo[a]) / cell) + 1
-    while dims[0] * dims[1] * dims[2] > 8 * n + 1000:  # a grid far larger than the particles: coarser cells
-        cell *= 1.5
+        corners = np.concatenate((point[tri, a], point[tri, a] + edge[tri, a], point[tri, a] + span[tri, a]))
+        lo[a] = max(x[:, a].min(), corners.min() - cell) - cell
+        top[a] = min(x[:, a].max(), corners.max() + cell) + cell
+        if top[a] <= lo[a]:
+            return np.zeros((0, 2), INDEX)
+    dims = np.empty(3, np.int64)
+    limit = max(GRID_CELLS, 8 * n)
+    while True:
         for a in range(3):
-            lo[a] = x[:, a].min() - cell
-            dims[a] = int((x[:, a].max() + cell - lo[a]) / cell) + 1
+            dims[a] = int((top[a] - lo[a]) / cell) + 1
+        if dims[0] * dims[1] * dims[2] <= limit:
+            break
+        cell *= 1.5
     n_cells = dims[0] * dims[1] * dims[2]
-    # particles sorted by cell (a counting sort)
-    cell_of = np.empty(n, np.int64)
+    # the particles inside the grid, sorted by cell (a counting sort)
+    cell_of = np.full(n, -1, np.int64)
     first = np.zeros(n_cells + 1, np.int64)
     for p in range(n):
-        ix = int((x[p, 0] - lo[0]) / cell)
-        iy = int((x[p, 1] - lo[1]) / cell)
-        iz = int((x[p, 2] - lo[2]) / cell)
-        cell_of[p] = (ix * dims[1] + iy) * dims[2] + iz
-        first[cell_of[p] + 1] += 1
+        ix = int(math.floor((x[p, 0] - lo[0]) / cell))
+        iy = int(math.floor((x[p, 1] - lo[1]) / cell))
+        iz = int(math.floor((x[p, 2] - lo[2]) / cell))
+        if 0 <= ix < dims[0] and 0 <= iy < dims[1] and 0 <= iz < dims[2]:
+            cell_of[p] = (ix * dims[1] + iy) * dims[2] + iz
+            first[cell_of[p] + 1] += 1
     for c in range(n_cells):
         first[c + 1] += first[c]
-    order = np.empty(n, np.int64)
+    order = np.empty(first[n_cells], np.int64)
     fill = first[:-1].copy()
     for p in range(n):
-        order[fill[cell_of[p]]] = p
-        fill[cell_of[p]] += 1
+        if cell_of[p] >= 0:
+            order[fill[cell_of[p]]] = p
+            fill[cell_of[p]] += 1
     counts = np.zeros(m + 1, np.int64)
     rows = np.empty((0, 2), INDEX)
     for t in prange(m):  # first count each triangle's rows, then write them where the counts put them

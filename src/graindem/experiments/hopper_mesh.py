@@ -64,8 +64,9 @@ def discharge(centres: np.ndarray, stl: str | Path, duration: float = DURATION, 
     counts above z = 0 every COUNT_EVERY steps, the rate (:func:`rate`) and the wall clock of the steps."""
     p = Particles.create(centres, 0.5 * DIAMETER, density=DENSITY)
     catch = Walls.create([[0.0, 0.0, CATCH]], [[0.0, 0.0, 1.0]])
+    # without the energy ledger, as LIGGGHTS books no energy (graindem bench's rule: docs/performance.md)
     sim = Simulation(p, catch, contact_law(), meshes=[MeshWall(read_mesh(stl))], dt=DT, gravity=(0.0, 0.0, -9.81),
-                     threads=threads, skin=0.25 * DIAMETER)
+                     threads=threads, skin=0.25 * DIAMETER, energy_ledger=False)
     times, remaining = [0.0], [int(np.count_nonzero(centres[:, 2] > 0.0))]
     sim.run(1)  # compiled and started outside the clock, as LIGGGHTS's set-up is outside its loop time
     start = time.perf_counter()
@@ -113,6 +114,22 @@ def compare(workdir: str | Path, n: int = 3000, duration: float = DURATION, repe
             "repeats": repeats, "runs": runs}
 
 
+def format_result(result: dict) -> str:
+    """The comparison in a few lines."""
+    rates, walls = result["rate_kg_per_s"], result["discharge_wall_s"]
+    bev, over = result["beverloo"], result["rate_over_beverloo"]
+    return "\n".join([
+        f"STL hopper, {result['n_particles']} spheres, {result['duration_s']:g} s of discharge at dt = "
+        f"{result['dt_s']:g} s, one core each, medians of {result['repeats']}:",
+        f"  rate [g/s]      graindem {rates['graindem'] * 1e3:.2f}   LIGGGHTS {rates['liggghts'] * 1e3:.2f}   "
+        f"ratio {result['rate_ratio_graindem_to_liggghts']:.3f}",
+        f"  Beverloo [g/s]  {bev['conical_kg_per_s'] * 1e3:.2f} (flat {bev['flat_kg_per_s'] * 1e3:.2f}, factor "
+        f"{bev['factor']:.3f}, solid fraction {result['solid_fraction']:.3f}); graindem / Beverloo "
+        f"{over['graindem']:.3f}, LIGGGHTS / Beverloo {over['liggghts']:.3f}",
+        f"  wall clock [s]  graindem {walls['graindem']:.1f}   LIGGGHTS {walls['liggghts']:.1f}   graindem / LIGGGHTS "
+        f"{result['wall_ratio_graindem_to_liggghts']:.3f}"])
+
+
 def plot(result: dict, path: str | Path) -> None:
     """The mass discharged against time, both codes, with Beverloo's slope."""
     import matplotlib
@@ -154,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     result = compare(args.workdir, args.n, args.duration, args.repeats)
     atomic_write_text(args.workdir / "hopper_mesh.json", json.dumps(result, indent=1) + "\n")
     plot(result, args.workdir / "hopper_mesh.png")
-    print(json.dumps({k: v for k, v in result.items() if k != "runs"}, indent=1))
+    print(format_result(result))
     return 0
 
 

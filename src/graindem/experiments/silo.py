@@ -1,7 +1,7 @@
 """A flat-bottomed silo from STL: the weight of the bed carried by the floor and by wall friction, and the
 wall pressure against Janssen's.
 
-About 3,000 spheres (d = 3 mm +-5 %, 2500 kg/m^3; linear law, k_n = 2000 N/m, e = 0.5, k_t = 2/7 k_n,
+About 4,700 spheres (d = 3 mm +-2 %, 2500 kg/m^3; linear law, k_n = 2000 N/m, e = 0.5, k_t = 2/7 k_n,
 mu = 0.5 between spheres and MU_WALL = 0.3 against the silo) are dropped from a loose lattice into the
 silo of ``examples/meshes/silo.stl`` (diameter D = 40 mm, height 120 mm, 4,800 triangles, read from the STL
 file :mod:`graindem.experiments.shapes` writes). Once the bed's kinetic energy is below SETTLED M g d, the
@@ -56,6 +56,12 @@ SETTLED = 1e-7
 SETTLE_MAX = 1.5  # [s]
 CHECK_EVERY = 0.01  # [s]: how often the kinetic energy is looked at while settling
 SAMPLES, SAMPLE_EVERY = 40, 50
+BAND = 2.0
+"""Height of the bands of the wall's stress profile, in diameters."""
+FILL = 0.115
+"""[m]: the top of the loose lattice the spheres start from, below the silo's rim (from higher up, grains that
+splash on landing leave the silo and fall for ever)."""
+SPACING = 1.05  # of the lattice, in diameters
 
 
 def contact_law():
@@ -65,16 +71,16 @@ def contact_law():
 
 
 def fill(height: float, seed: int = 1) -> Particles:
-    """Spheres on a lattice (spacing 1.1 d) inside the silo up to ``height`` [m], with small random radii and
-    velocities."""
+    """Spheres on a lattice (spacing SPACING d) inside the silo up to ``height`` [m], with radii within 2 % of
+    d/2 and small random velocities."""
     rng = np.random.default_rng(seed)
     radius = 0.5 * shapes.SILO_DIAMETER
-    spacing = 1.1 * DIAMETER
+    spacing = SPACING * DIAMETER
     axis = np.arange(-radius + spacing, radius - 0.5 * spacing, spacing)
     x, y, z = np.meshgrid(axis, axis, np.arange(DIAMETER, height, spacing), indexing="ij")
     sites = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
     sites = sites[np.hypot(sites[:, 0], sites[:, 1]) < radius - 0.8 * DIAMETER]
-    p = Particles.create(sites, 0.5 * DIAMETER * rng.uniform(0.95, 1.05, len(sites)), density=DENSITY)
+    p = Particles.create(sites, 0.5 * DIAMETER * rng.uniform(0.98, 1.02, len(sites)), density=DENSITY)
     p.velocity[:] = rng.normal(0.0, 0.01, (len(sites), 3))
     return p
 
@@ -99,7 +105,7 @@ class SiloResult:
     seconds: float  # wall clock
 
 
-def run(height: float = 0.1, seed: int = 1, threads: int = 2, workdir: str | Path | None = None) -> SiloResult:
+def run(height: float = FILL, seed: int = 1, threads: int = 2, workdir: str | Path | None = None) -> SiloResult:
     """Fill, settle and measure the silo (module docstring); the mesh is read from the STL file written into
     ``workdir`` (a temporary folder by default)."""
     import tempfile
@@ -140,15 +146,15 @@ def run(height: float = 0.1, seed: int = 1, threads: int = 2, workdir: str | Pat
     bed_height = _surface(sim.particles)
     cross_section = math.pi * 0.25 * shapes.SILO_DIAMETER ** 2
     bulk = float(sim.particles.mass.sum()) / (cross_section * bed_height)
-    # the wall's profile, by ring of triangles (each ring a band of heights)
-    bands = np.unique(np.round(centroid_z[~floor], 9))
-    bands = bands[bands < bed_height - DIAMETER]
+    # the wall's profile in bands BAND d high, from a diameter above the floor (the corner) to a diameter below
+    # the surface: each band's mean normal stress over its triangles' area
+    edges = np.arange(DIAMETER, bed_height - DIAMETER, BAND * DIAMETER)
     depth, stress, mobilised = [], [], []
-    for zb in bands:
-        ring = ~floor & (np.abs(centroid_z - zb) < 1e-9)
-        depth.append(bed_height - float(zb))
-        stress.append(float(np.sum(pressure[ring] * area[ring]) / np.sum(area[ring])))
-        mobilised.append((float(np.sum(shear[ring] * area[ring])), float(np.sum(pressure[ring] * area[ring]))))
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        band = ~floor & (centroid_z >= lo) & (centroid_z < hi)
+        depth.append(bed_height - 0.5 * float(lo + hi))
+        stress.append(float(np.sum(pressure[band] * area[band]) / np.sum(area[band])))
+        mobilised.append((float(np.sum(shear[band] * area[band])), float(np.sum(pressure[band] * area[band]))))
     depth_a, stress_a = np.array(depth), np.array(stress)
     lower = depth_a > 0.25 * bed_height
     mu_w = float(sum(s for (s, _), ok in zip(mobilised, lower, strict=True) if ok)
@@ -186,7 +192,7 @@ def plot(result: SiloResult, path: str | Path) -> None:
 
     fig, ax = plt.subplots(figsize=(5.0, 4.0))
     z = np.linspace(0.0, max(result.depth), 100)
-    ax.plot(result.wall_stress, result.depth, "o", label="graindem, wall triangles by ring")
+    ax.plot(result.wall_stress, result.depth, "o", label=f"graindem, wall bands {BAND:g} d high")
     ax.plot(janssen(z, result.bulk_density, result.mu_mobilised, result.janssen_k), z, "-",
             label=f"Janssen, K = {result.janssen_k:.2f}, mu_w = {result.mu_mobilised:.2f} (measured)")
     ax.plot(result.janssen_k * result.bulk_density * GRAVITY * z, z, ":", label="K rho_b g z (no wall friction)")
