@@ -41,19 +41,22 @@ class MeshLoad:
     triangle_force: NDArray[np.float64]  # (T, 3) [N]
     normal_stress: NDArray[np.float64]  # (T,) [Pa]
     shear_stress: NDArray[np.float64]  # (T,) [Pa]
-    contacts: NDArray[np.int64]  # (T,) contacts with h > 0
+    contacts: NDArray[np.int64]  # (T,) contacts with h > 0 (the loads include those acting at h <= 0)
 
 
 def mesh_loads(sim: Simulation, contacts: dict | None = None) -> list[MeshLoad]:
-    """The load on each of ``sim``'s meshes, from ``contacts`` (default: ``sim.contacts()``)."""
-    c = sim.contacts() if contacts is None else contacts
+    """The load on each of ``sim``'s meshes, from ``contacts`` (default: ``sim.contacts(walls_only=True)``)."""
+    c = sim.contacts(walls_only=True) if contacts is None else contacts
     p, wl = sim.particles, sim.walls
-    touching = (c["j"] < 0) & (c["overlap"] > 0.0)
-    k = -1 - c["j"][touching]
-    i = c["i"][touching]
-    f = c["force"][touching]
-    n = c["normal"][touching]
-    point = p.position[i] - (p.radius[i] - 0.5 * c["overlap"][touching])[:, None] * n
+    # every contact that acted: with the contact-timing correction one that touches within the next half step
+    # acts for that part of it with a slightly negative overlap (it counts in the loads, not in the counts)
+    on_wall = c["j"] < 0
+    k = -1 - c["j"][on_wall]
+    i = c["i"][on_wall]
+    f = c["force"][on_wall]
+    n = c["normal"][on_wall]
+    touching = c["overlap"][on_wall] > 0.0
+    point = p.position[i] - (p.radius[i] - 0.5 * c["overlap"][on_wall])[:, None] * n
     pressing = np.einsum("ij,ij->i", f, n)
     out = []
     for placed, rows in zip(sim.meshes, sim.mesh_rows, strict=True):
@@ -71,7 +74,8 @@ def mesh_loads(sim: Simulation, contacts: dict | None = None) -> list[MeshLoad]:
                      else np.asarray(placed.reference, dtype=np.float64))
         out.append(MeshLoad(placed.name, force.sum(axis=0),
                             np.cross(point[mine] - reference, -f[mine]).sum(axis=0), force, normal / area,
-                            np.linalg.norm(tangential, axis=1) / area, np.bincount(t, minlength=count)))
+                            np.linalg.norm(tangential, axis=1) / area,
+                            np.bincount(t[touching[mine]], minlength=count)))
     return out
 
 

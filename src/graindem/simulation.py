@@ -438,8 +438,9 @@ class Simulation:
         self._held_report = held
 
     # ---------------------------------------------------------------- views
-    def contacts(self) -> dict[str, NDArray]:
-        """The contacts acting in the last step: ``i``, ``j`` (indices into the particle arrays as they are now,
+    def contacts(self, walls_only: bool = False) -> dict[str, NDArray]:
+        """The contacts acting in the last step (with ``walls_only``, those with walls and meshes alone, which
+        is quicker): ``i``, ``j`` (indices into the particle arrays as they are now,
         :attr:`Particles.ids` names them; a wall is j = -1 - wall index), ``overlap``
         [m], ``fn_elastic`` = k_n h [N] and ``fn_damping`` = c_n hdot [N] (positive = repulsive, along the
         normal from j to i), ``normal`` (unit, from j to i) and ``force`` on i [N] as applied in this step.
@@ -456,8 +457,10 @@ class Simulation:
                 "steps after which an observer whose reads_contacts is true says it fires (due_after_next_step); "
                 "step() records unless told record=False")
         if self._held_report is not None:
-            return {k: v.copy() for k, v in self._held_report.items()}
-        return acting_contacts(self.pairs, self.wall_contacts)
+            keep = self._held_report["j"] < 0 if walls_only else slice(None)
+            return {k: v[keep].copy() for k, v in self._held_report.items()}
+        return acting_contacts(ContactList.empty(self.pairs.history.shape[1]) if walls_only else self.pairs,
+                               self.wall_contacts)
 
     def energy_ledger(self) -> dict[str, float]:
         """Where the energy is now [J]: kinetic, rotational, potential (-sum m g . x over free particles),

@@ -175,6 +175,7 @@ class Walls:
         """Turn the walls selected by ``which`` (those that change their place by turning:
         ``~keeps_shape()``) through omega dt about their centres (all at once: a mesh is thousands)."""
         k = np.flatnonzero(which)
+        k = k[np.any(self.omega[k] != 0.0, axis=1)]  # one that has stopped has no axis to turn about
         spin = np.linalg.norm(self.omega[k], axis=1)
         axis = self.omega[k] / spin[:, None]
         angle = spin * dt

@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 from graindem import Particles, Simulation, contact_model
+from graindem.experiments.shapes import parallelograms
 from graindem.materials import Material
 from graindem.mesh import MeshWall, TriangleMesh
 from graindem.walls import Walls
@@ -436,19 +437,6 @@ def test_a_sphere_held_by_friction_across_an_edge_settles_to_f_over_k_t_and_does
 
 
 # ------------------------------------------------------------------------------------------------ 4. creases
-def patch(origin, u, v, nu: int, nv: int) -> tuple[np.ndarray, np.ndarray]:
-    """(vertices, faces) of nu x nv parallelograms origin + i u + j v, each split along its diagonal, wound so
-    that the normal is u x v."""
-    o, u, v = (np.asarray(x, dtype=np.float64) for x in (origin, u, v))
-    vertices = np.array([o + i * u + j * v for j in range(nv + 1) for i in range(nu + 1)])
-    faces = []
-    for j in range(nv):
-        for i in range(nu):
-            a = j * (nu + 1) + i
-            faces += [[a, a + 1, a + nu + 2], [a, a + nu + 2, a + nu + 1]]
-    return vertices, np.array(faces)
-
-
 def joined(*parts, name: str) -> TriangleMesh:
     """One mesh of several patches, welded where their vertices coincide."""
     vertices, faces, offset = [], [], 0
@@ -472,10 +460,11 @@ def test_a_concave_corner_is_two_plane_walls(build, spin):
     of the two plane walls. The corner as one mesh, as two meshes, and as a floor mesh beside a plane wall
     (which shifts the triangles' wall indices)."""
     law = contact_model("linear", k_n=K_N, restitution=0.8, mu=MU, k_t=K_T)
-    floor_mesh, wall_mesh = joined(patch(*FLOOR_PATCH), name="floor"), joined(patch(*WALL_PATCH), name="wall")
+    floor_mesh = joined(parallelograms(*FLOOR_PATCH), name="floor")
+    wall_mesh = joined(parallelograms(*WALL_PATCH), name="wall")
     planes = Walls.create([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
     walls, meshes = {
-        "one_mesh": (None, [joined(patch(*FLOOR_PATCH), patch(*WALL_PATCH), name="corner")]),
+        "one_mesh": (None, [joined(parallelograms(*FLOOR_PATCH), parallelograms(*WALL_PATCH), name="corner")]),
         "two_meshes": (None, [floor_mesh, wall_mesh]),
         "mesh_floor_plane_wall": (Walls.create([[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]]), [floor_mesh]),
     }[build]
@@ -511,7 +500,7 @@ def test_a_sphere_pressing_on_a_convex_edge_has_one_contact_along_x_minus_q(angl
     holds it (two to six) has it as its closest point; the mesh reports it once, with normal (x - q)/|x - q|
     and overlap R - |x - q|, to the rounding of the closest-point formulas (1e-16; ROUNDING asked)."""
     law = contact_model("linear", k_n=K_N, restitution=0.8, mu=MU, k_t=K_T)
-    box = joined(*(patch(*p) for p in BOX), name="box")
+    box = joined(*(parallelograms(*p) for p in BOX), name="box")
     d = np.array([math.cos(angle), 0.0, math.sin(angle)])
     p = Particles.create([[0.0, y0, 0.0] + (R + 0.02 * R) * d], R, velocity=[-0.5 * d + [0.0, 0.1, 0.0]],
                          omega=[spin], density=RHO)
@@ -537,9 +526,9 @@ def test_a_sphere_pressing_on_a_box_corner_has_one_contact_at_the_vertex():
     """The corner of a box (three faces meeting at the origin, each triangulated): a sphere pushed onto it from
     beyond all three faces touches the vertex, held by triangles of every face, once, along (x - 0)/|x|."""
     law = contact_model("linear", k_n=K_N, restitution=0.8, mu=MU, k_t=K_T)
-    corner = joined(patch((-2 * H, -2 * H, 0.0), (H, 0.0, 0.0), (0.0, H, 0.0), 2, 2),  # z = 0, x, y <= 0
-                    patch((0.0, -2 * H, -2 * H), (0.0, H, 0.0), (0.0, 0.0, H), 2, 2),  # x = 0, y, z <= 0
-                    patch((-2 * H, 0.0, -2 * H), (0.0, 0.0, H), (H, 0.0, 0.0), 2, 2),  # y = 0, x, z <= 0
+    corner = joined(parallelograms((-2 * H, -2 * H, 0.0), (H, 0.0, 0.0), (0.0, H, 0.0), 2, 2),  # z = 0, x, y <= 0
+                    parallelograms((0.0, -2 * H, -2 * H), (0.0, H, 0.0), (0.0, 0.0, H), 2, 2),  # x = 0, y, z <= 0
+                    parallelograms((-2 * H, 0.0, -2 * H), (0.0, 0.0, H), (H, 0.0, 0.0), 2, 2),  # y = 0, x, z <= 0
                     name="box corner")
     d = np.array([1.0, 0.8, 1.3]) / np.linalg.norm([1.0, 0.8, 1.3])
     p = Particles.create([(R + 0.02 * R) * d], R, velocity=[-0.5 * d], density=RHO)
@@ -562,7 +551,7 @@ def test_rolling_over_a_convex_edge_turns_the_normal_smoothly():
     where it slips): one contact in every step until then, the face's normal +z while its centre is above the
     top, (x - q)/|x - q| once it is beyond the edge, and no jump between them: a unit normal (x - q)/|x - q|
     changes in a step by at most 2 |dx| / (R - h)."""
-    box = joined(*(patch(*p) for p in BOX), name="box")
+    box = joined(*(parallelograms(*p) for p in BOX), name="box")
     p = Particles.create([[-0.1 * R, 0.3 * H, R - H0]], R, velocity=[[0.1, 0.0, 0.0]],
                          omega=[[0.0, 0.1 / LEVER, 0.0]], density=RHO)
     sim = Simulation(p, None, ROLLING, meshes=[MeshWall(box)], dt="auto", gravity=(0.0, 0.0, -G))

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from graindem import InputError, Particles, Simulation, contact_model
+from graindem.experiments.shapes import parallelograms
 from graindem.io import read_checkpoint, write_checkpoint
 from graindem.mesh import MeshWall, TriangleMesh, read_mesh
 from graindem.scenario import parse_scenario
@@ -15,14 +16,8 @@ from graindem.scenario import parse_scenario
 
 def grid(n=3, size=0.01):
     """A flat square of n x n squares, each two triangles, in the plane z = 0 [m]."""
-    xs = np.linspace(-size, size, n + 1)
-    vertices = np.array([[x, y, 0.0] for y in xs for x in xs])
-    faces = []
-    for j in range(n):
-        for i in range(n):
-            a = j * (n + 1) + i
-            faces += [[a, a + 1, a + n + 2], [a, a + n + 2, a + n + 1]]
-    return vertices, np.array(faces)
+    step = 2.0 * size / n
+    return parallelograms((-size, -size, 0.0), (step, 0.0, 0.0), (0.0, step, 0.0), n, n)
 
 
 def write_stl(path, vertices, faces, binary=True):
@@ -134,3 +129,24 @@ def test_a_turning_mesh_restarts_bit_for_bit(tmp_path):
     for a, b in ((full.particles.position, again.particles.position), (full.particles.omega, again.particles.omega),
                  (full.walls.edge, again.walls.edge), (full.wall_contacts.history, again.wall_contacts.history)):
         assert np.array_equal(a, b)
+
+
+def test_a_mesh_run_on_two_threads_is_the_same_every_time(tmp_path):
+    """The mesh pass gives each particle's rows to one thread and the broad phase counts before it writes: two
+    runs on two threads (with the parallel kernels) agree to the last bit."""
+    vertices, faces = grid(6)
+    write_stl(tmp_path / "floor.stl", vertices, faces)
+    data = scenario(tmp_path / "floor.stl", omega=[0.0, 0.0, 3.0], centre=[0.0, 0.0, 0.0])
+    rng = np.random.default_rng(3)
+    data["particle"] = [{"position": [float(x), float(y), 0.0005 - 1e-7 + 0.0011 * k], "radius": 0.0005,
+                         "density": 2500.0, "velocity": rng.normal(0.0, 0.05, 3).tolist()}
+                        for k in range(3) for x in np.linspace(-0.008, 0.008, 6) for y in np.linspace(-0.008, 0.008, 6)]
+    data["simulation"]["threads"] = 2  # the parallel kernels
+    runs = []
+    for _ in range(2):
+        sim = parse_scenario(data).build()
+        sim.run(400)
+        runs.append(sim)
+    assert np.count_nonzero(runs[0].wall_contacts.state) > 20
+    assert np.array_equal(runs[0].particles.position, runs[1].particles.position)
+    assert np.array_equal(runs[0].wall_contacts.history, runs[1].wall_contacts.history)

@@ -94,6 +94,7 @@ def compare(workdir: str | Path, n: int = 3000, duration: float = DURATION, repe
     """LIGGGHTS fills, settles and discharges; graindem discharges LIGGGHTS's settled bed; ``repeats`` times
     each, alternating (module docstring). Rates, their ratio, Beverloo's and the wall-clock ratio (medians)."""
     work = Path(workdir)
+    work.mkdir(parents=True, exist_ok=True)
     stl = shapes.write_stl(work / "hopper.stl", *shapes.hopper())
     runs: dict[str, list[dict]] = {"liggghts": [], "graindem": []}
     for k in range(repeats):

@@ -1,7 +1,7 @@
 """A bowl mixer whose paddle, read from STL, turns: the torque on the paddle against the power drawn from the
 energy ledger.
 
-About 1,600 spheres (d = 3 mm +-5 %, 2500 kg/m^3; linear law, k_n = 2000 N/m, e = 0.5, k_t = 2/7 k_n,
+About 3,600 spheres (d = 3 mm +-5 %, 2500 kg/m^3; linear law, k_n = 2000 N/m, e = 0.5, k_t = 2/7 k_n,
 mu = 0.5) settle in the bowl of ``examples/meshes/bowl.stl`` (diameter 80 mm, a flat floor), around the
 two-blade paddle of ``examples/meshes/paddle.stl`` (60 mm across, 8 mm high, its blades 2 mm to 10 mm above
 the floor). Then the paddle turns at OMEGA about the bowl's axis (z) through its centre.
@@ -10,7 +10,8 @@ The paddle is a body of infinite mass turned by a motor: what the motor supplies
 the grains, P = -T . omega, with T the torque of the grains' forces on the paddle about its axis
 (:func:`graindem.mesh_loads.mesh_loads`). The energy ledger books the same work contact by contact, as the
 paddle's surface velocity at each contact point times the force there (``wall_work``). The two must balance:
-the integral of P over the steps against the ledger's wall work, to rounding. The ledger must also close: the
+the integral of P over the steps (by the trapezoidal rule, as the ledger integrates every step's work) against
+the ledger's wall work, to rounding. The ledger must also close: the
 kinetic, potential and elastic energy gained plus what was dissipated equal the paddle's work.
 
 ``python -m graindem.experiments.mixer DIR`` writes ``mixer.json`` and ``mixer.png``.
@@ -18,22 +19,20 @@ kinetic, potential and elastic energy gained plus what was dissipated equal the 
 
 from __future__ import annotations
 
-import json
-import sys
 import tempfile
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..contact import contact_model
-from ..io import atomic_write_text, save_figure
+from ..io import save_figure
 from ..mesh import MeshWall, read_mesh
 from ..mesh_loads import mesh_loads
 from ..particles import Particles
 from ..simulation import Simulation
-from . import shapes
+from . import results, shapes
 
 DIAMETER = 3.0e-3  # [m]
 DENSITY = 2500.0  # [kg/m^3]
@@ -73,7 +72,7 @@ class MixerResult:
     particles: int
     turned_s: float
     mean_torque: float  # the grains' torque on the paddle about z, time-averaged
-    motor_work: float  # integral of -T . omega over the steps
+    motor_work: float  # integral of -T . omega over the steps (trapezoidal)
     ledger_wall_work: float
     balance: float  # (motor work - ledger wall work) / ledger wall work
     ledger_drift: float  # the ledger's total, end less start, over the paddle's work
@@ -82,15 +81,17 @@ class MixerResult:
     seconds: float
 
 
-def run(turn: float = 0.5, threads: int = 2, seed: int = 1) -> MixerResult:
-    """Settle, then turn the paddle for ``turn`` [s], reading the torque after every step."""
+def run(turn: float = 0.5, threads: int = 2, seed: int = 1, settle: float = SETTLE,
+        height: float = FILL_HEIGHT) -> MixerResult:
+    """Fill to ``height`` [m] (:func:`fill`), settle for ``settle`` [s], then turn the paddle for ``turn`` [s],
+    reading the torque after every step."""
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as scratch:
         bowl = read_mesh(shapes.write_stl(Path(scratch) / "bowl.stl", *shapes.open_cylinder(
             shapes.BOWL_DIAMETER, shapes.BOWL_HEIGHT)))
         paddle = read_mesh(shapes.write_stl(Path(scratch) / "paddle.stl", *shapes.paddle())).placed(
             offset=(0.0, 0.0, PADDLE_HEIGHT))
-    p = fill(seed=seed)
+    p = fill(height, seed)
     centre = (0.0, 0.0, PADDLE_HEIGHT)
     # the paddle turns from the start; it is held still while the bed settles (omega set to zero below)
     turning = MeshWall(paddle, omega=(0.0, 0.0, OMEGA), centre=centre)
@@ -98,19 +99,22 @@ def run(turn: float = 0.5, threads: int = 2, seed: int = 1) -> MixerResult:
                      gravity=(0.0, 0.0, -9.81), threads=threads)
     rows = sim.mesh_rows[1]
     sim.walls.omega[rows.start:rows.stop] = 0.0
-    sim.run(int(round(SETTLE / sim.dt)))
+    sim.wall_motion.changed(sim.particles)
+    sim.run(int(round(settle / sim.dt)))
     sim.walls.omega[rows.start:rows.stop] = (0.0, 0.0, OMEGA)
     sim.wall_motion.changed(sim.particles)
     before = sim.energy_ledger()
     times, torques = [], []
-    work = 0.0
+    powers = [0.0]  # [W]: the motor's power in each step, from the last one of the settling (the paddle still)
     for _ in range(int(round(turn / sim.dt))):
         sim.step()
         torque = mesh_loads(sim)[1].torque[2]
-        work -= torque * OMEGA * sim.dt
+        powers.append(-torque * OMEGA)
         times.append(sim.time)
         torques.append(float(torque))
     after = sim.energy_ledger()
+    # the ledger integrates each step's work by the trapezoidal rule (graindem.ledger): so does the motor's here
+    work = (sum(powers[1:]) - 0.5 * (powers[-1] - powers[0])) * sim.dt
     wall_work = after["wall_work"] - before["wall_work"]
     drift = (after["total"] - before["total"]) / wall_work
     return MixerResult(len(p), turn, float(np.mean(torques)), work, wall_work, (work - wall_work) / wall_work,
@@ -137,12 +141,7 @@ def plot(result: MixerResult, path: str | Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    out = Path((argv if argv is not None else sys.argv[1:] or ["."])[0])
-    out.mkdir(parents=True, exist_ok=True)
-    result = run()
-    atomic_write_text(out / "mixer.json", json.dumps(asdict(result), indent=2) + "\n")
-    plot(result, out / "mixer.png")
-    print(json.dumps({k: v for k, v in asdict(result).items() if not isinstance(v, list)}, indent=2))
+    results.main("mixer", run, plot, argv)
 
 
 if __name__ == "__main__":

@@ -37,6 +37,19 @@ BOWL_DIAMETER, BOWL_HEIGHT = 0.080, 0.040  # [m]
 BLADE_LENGTH, BLADE_THICKNESS, BLADE_HEIGHT = 0.060, 0.002, 0.008  # [m]
 
 
+def parallelograms(origin, u, v, nu: int, nv: int) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices, faces) of a flat patch of nu x nv parallelograms origin + i u + j v [m], each split along its
+    diagonal, wound so that the normal is u x v (a triangulated floor, wall or incline)."""
+    o, du, dv = (np.asarray(x, dtype=np.float64) for x in (origin, u, v))
+    vertices = np.array([o + i * du + j * dv for j in range(nv + 1) for i in range(nu + 1)])
+    faces = []
+    for j in range(nv):
+        for i in range(nu):
+            a = j * (nu + 1) + i
+            faces += [[a, a + 1, a + nu + 2], [a, a + nu + 2, a + nu + 1]]
+    return vertices, np.array(faces)
+
+
 def revolve(profile: list[tuple[float, float, int]]) -> tuple[np.ndarray, np.ndarray]:
     """A surface of revolution about z: ``profile`` is its rings in order, each (r [m], z [m], segments), a
     ring with r = 0 being one vertex. Consecutive rings are stitched by walking round both in angle, so rings

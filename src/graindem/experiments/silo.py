@@ -29,22 +29,20 @@ What is checked:
 
 from __future__ import annotations
 
-import json
 import math
-import sys
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from ..contact import contact_model
-from ..io import atomic_write_text, save_figure
+from ..io import save_figure
 from ..mesh import MeshWall, read_mesh
 from ..mesh_loads import mesh_loads
 from ..particles import Particles
 from ..simulation import Simulation
-from . import shapes
+from . import results, shapes
 
 DIAMETER = 3.0e-3  # [m]
 DENSITY = 2500.0  # [kg/m^3]
@@ -105,9 +103,10 @@ class SiloResult:
     seconds: float  # wall clock
 
 
-def run(height: float = FILL, seed: int = 1, threads: int = 2, workdir: str | Path | None = None) -> SiloResult:
-    """Fill, settle and measure the silo (module docstring); the mesh is read from the STL file written into
-    ``workdir`` (a temporary folder by default)."""
+def run(height: float = FILL, seed: int = 1, threads: int = 2, workdir: str | Path | None = None,
+        settled: float = SETTLED) -> SiloResult:
+    """Fill, settle (until the kinetic energy is below ``settled`` M g d) and measure the silo (module
+    docstring); the mesh is read from the STL file written into ``workdir`` (a temporary folder by default)."""
     import tempfile
     import time
 
@@ -120,7 +119,7 @@ def run(height: float = FILL, seed: int = 1, threads: int = 2, workdir: str | Pa
     sim = Simulation(p, None, contact_law(), meshes=[MeshWall(mesh, material=1)], dt="auto",
                      gravity=(0.0, 0.0, -GRAVITY), threads=threads)
     weight = float(p.mass.sum()) * GRAVITY
-    limit = SETTLED * weight * DIAMETER
+    limit = settled * weight * DIAMETER
     while sim.time < SETTLE_MAX and (sim.time < 0.1 or sim.particles.kinetic_energy() > limit):
         sim.run(max(1, round(CHECK_EVERY / sim.dt)))
     settle_time = sim.time
@@ -208,12 +207,7 @@ def plot(result: SiloResult, path: str | Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    out = Path((argv if argv is not None else sys.argv[1:] or ["."])[0])
-    out.mkdir(parents=True, exist_ok=True)
-    result = run()
-    atomic_write_text(out / "silo.json", json.dumps(asdict(result), indent=2) + "\n")
-    plot(result, out / "silo.png")
-    print(json.dumps({k: v for k, v in asdict(result).items() if not isinstance(v, list)}, indent=2))
+    results.main("silo", run, plot, argv)
 
 
 if __name__ == "__main__":
