@@ -8,9 +8,9 @@ that touches several is decided over the whole mesh (:mod:`graindem._kernels.tri
 flat patch, two at a concave crease, one with a smoothly turning normal beyond a convex edge.
 
 Reading goes through meshio (already graindem's VTK writer): it reads binary and ASCII STL, and OBJ, PLY,
-OFF and the rest of what CAD tools export, to the same arrays. numpy-stl reads STL alone and trimesh brings
-a scene graph graindem has no use for; the welding and the checks below are graindem's own, because their
-tolerances are relative to the mesh and their messages name the triangle and the fix.
+OFF and the rest of what CAD tools export, to the same arrays, and it was the quicker way to a welded mesh
+than numpy-stl for both kinds of STL (docs/meshes.md). The welding and the checks below are graindem's own,
+because their tolerances are relative to the mesh and their messages name the triangle and the fix.
 """
 
 from __future__ import annotations
