@@ -132,8 +132,9 @@ class Forces:
             _no_contacts(self.guard, self.energy)
         c = sim.wall_contacts
         if len(c.index):
-            gap = c.mesh_gap() if sim.meshes else _NO_GAP
+            gap = _NO_GAP
             if sim.meshes:
+                gap = c.mesh_gap()
                 # no wall contact acts beyond this gap (the wall loop's cut: the particles' and the walls' closing
                 # within half a step, the adhesive range)
                 bound = (self.reach + 0.5 * dt * (sim.wall_motion.speed + sim.wall_motion.belt_speed)

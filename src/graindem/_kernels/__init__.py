@@ -22,9 +22,8 @@ from pathlib import Path
 import numba
 
 # OpenMP before TBB: Numba takes TBB first when a libtbb is installed (Debian's LIGGGHTS and YADE bring one),
-# and its thread pool made a 2-thread run of 2,730 spheres in a silo 10 to 50 times slower than OpenMP's on this
-# project's 2-core machines (0.01 s simulated: 3.0-16 s against 0.28-0.34 s; one thread 0.18-0.30 s). A choice
-# made in the environment is left alone.
+# and its thread pool made 2-thread runs 10 to 50 times slower than OpenMP's on this project's 2-core machines
+# (docs/performance.md). A choice made in the environment is left alone.
 if not {"NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY"} & set(os.environ):
     numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
 
