@@ -1,5 +1,15 @@
-"""Periodic boundaries: the box, the wrapping of centres back into it, and Lees-Edwards simple shear, whose
-images one period up along y slide along x."""
+"""Periodic boundaries: the box, the wrapping of centres back into it, Lees-Edwards simple shear, whose
+images one period up along y slide along x, and the box's stretching along its axes (a deformable cell).
+
+A cell that stretches at dL_k/dt = Ldot_k [m/s] about its fixed centre c drives the affine flow
+u_k = (Ldot_k / L_k) (x_k - c_k). Velocities are the particles' own, affine part included, so a centre
+moves with the flow by integration alone; an image n_k periods away along k moves at n_k Ldot_k relative
+to its particle, which the pair loop adds to the contact's relative velocity (and books the work of, as it
+does the Lees-Edwards slide), and a centre wrapped across the boundary takes its velocity minus that of its
+image. When the rate changes, every free particle's velocity takes the change of the affine flow, so that the
+fluctuations about it are kept (YADE's ``Cell.homoDeform`` = 2, the velocity update). This is the deformation
+that :class:`graindem.servo.StressCell` drives.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +19,7 @@ from collections.abc import Iterable
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import InputError
+from .errors import InputError, UnstableError
 from .particles import Particles
 
 __all__ = ["PeriodicBox"]
@@ -54,32 +64,80 @@ class PeriodicBox:
     lo, period : (3,) [m]
     shear : (offset [m], velocity [m/s]) along x of the images one period up along y; the velocity is
         shear_rate L_y, the offset grows with it (:meth:`slide`), modulo L_x
-    shear_travel : how far the images have slid since the last neighbour rebuild [m]
+    shear_travel : how far the images have moved relative to the box since the last neighbour rebuild, slid
+        (Lees-Edwards) or carried by the box's stretching [m]
+    rate : (3,) dL/dt of each periodic axis [m/s] (:meth:`set_rate`); the box stretches about its centre
     """
 
-    MEMBERS = ("shear", "shear_travel")
-    """What a checkpoint holds of the box (:meth:`saved`); the box itself comes from the scenario."""
+    MEMBERS = ("shear", "shear_travel", "lo", "period", "rate")
+    """What a checkpoint holds of the box (:meth:`saved`); a file from before graindem stretched boxes lacks
+    ``lo``, ``period`` and ``rate``, which are then the scenario's (:data:`graindem.io.checkpoint.ADDED_LATER`)."""
 
     def __init__(self, periodic: Iterable | None, dimension: int, cutoff: float, shear_rate: float = 0.0):
         self.lo, self.period = _periodic_box(periodic, dimension, cutoff)
+        self.cutoff = float(cutoff)
         self.shear = np.array([0.0, float(shear_rate) * self.period[1]])
         self.shear_travel = 0.0
+        self.rate = np.zeros(3)
         if shear_rate != 0.0:
             if not (math.isfinite(shear_rate) and self.period[0] > 0.0 and self.period[1] >= 3.0 * cutoff):
                 raise InputError(
                     f"Lees-Edwards shear needs a finite rate and a box periodic along x and y, at least three "
                     f"cut-offs ({3.0 * cutoff:.4g} m) high along y; set periodic_x and periodic_y", key="shear_rate")
 
+    @property
+    def moves(self) -> bool:
+        """Whether the images move relative to the box: Lees-Edwards shear, or a stretching box."""
+        return bool(self.shear[1] != 0.0 or np.any(self.rate != 0.0))
+
     def slide(self, dt: float) -> None:
-        """Slide the images above and below through a step dt [s] (only with shear)."""
-        self.shear[0] = (self.shear[0] + dt * self.shear[1]) % self.period[0]
-        self.shear_travel += dt * abs(self.shear[1])
+        """Move the images through a step dt [s]: slide those above and below (Lees-Edwards), and stretch the
+        box about its centre. Raises :class:`UnstableError` when a period has shrunk to twice the cut-off, below
+        which a contact with two images of one particle would go unseen."""
+        if self.shear[1] != 0.0:
+            self.shear[0] = (self.shear[0] + dt * self.shear[1]) % self.period[0]
+            self.shear_travel += dt * abs(self.shear[1])
+        if np.any(self.rate != 0.0):
+            self.period += dt * self.rate
+            self.lo -= 0.5 * dt * self.rate
+            self.shear_travel += dt * float(np.sum(np.abs(self.rate)))
+            short = (self.period > 0.0) & (self.period <= 2.0 * self.cutoff)
+            if np.any(short):
+                k = int(np.argmax(short))
+                raise UnstableError(f"the periodic cell has shrunk to {self.period[k]:.6g} m along {'xyz'[k]}, "
+                                    f"twice the cut-off ({2.0 * self.cutoff:.6g} m) or less: start from a larger "
+                                    "cell (more particles), or stop compressing before")
+
+    def set_rate(self, rate, particles: Particles) -> float:
+        """Stretch the box at ``rate`` (3,) dL/dt [m/s] from now on (0 along axes that are not periodic). The
+        free particles' velocities take the change of the affine flow, (Ldot_new - Ldot_old)_k (x_k - c_k) / L_k,
+        which keeps their fluctuations. Returns the kinetic energy this changed [J], which the ledger books with
+        the boundary's work."""
+        rate = np.asarray(rate, dtype=np.float64)
+        if rate.shape != (3,) or not np.all(np.isfinite(rate)):
+            raise InputError(f"give 3 finite rates [m/s], got {rate!r}", key="cell rate")
+        if np.any((rate != 0.0) & (self.period == 0.0)):
+            raise InputError("only a periodic axis of the box can stretch: make the axis periodic", key="cell rate")
+        if self.shear[1] != 0.0 and np.any(rate != 0.0):
+            raise InputError("a box under Lees-Edwards shear does not also stretch", key="cell rate")
+        change = rate - self.rate
+        self.rate[...] = rate
+        if not np.any(change != 0.0):
+            return 0.0
+        p = particles
+        free = ~p.fixed
+        before = p.kinetic_energy()
+        length = np.where(self.period > 0.0, self.period, 1.0)
+        centre = self.lo + 0.5 * self.period
+        p.velocity[free] += change / length * (p.position[free] - centre)
+        return p.kinetic_energy() - before
 
     def wrap(self, particles: Particles, gravity: NDArray[np.float64]) -> tuple[float, float]:
         """Centres back into [lo, lo + L) along the periodic axes (contacts and histories are unchanged:
         they act between nearest images). With Lees-Edwards shear a centre that leaves through the top
         (bottom) comes back at the bottom (top) moved by the offset along x, -shear[0] (+shear[0]), and
-        slowed (sped up) along x by the boundary's speed.
+        slowed (sped up) along x by the boundary's speed; in a stretching box a centre moved by n periods along
+        k takes n rate_k off its velocity along k, the velocity of the image it becomes.
 
         Returns the kinetic energy this changed [J], which the ledger books with the boundary's work, and
         the change of the potential energy -sum m g . x of the free particles that moving centres by whole
@@ -98,17 +156,28 @@ class PeriodicBox:
                 kinetic = p.kinetic_energy() - before
         periodic = self.period > 0.0
         length = np.where(periodic, self.period, 1.0)
-        shift = np.where(periodic, -np.floor((p.position - self.lo) / length) * length, 0.0)
+        periods = np.where(periodic, -np.floor((p.position - self.lo) / length), 0.0)
+        shift = periods * length
         moved = np.any(shift != 0.0, axis=1) & ~p.fixed
         if np.any(moved):
             potential = float(np.sum(p.mass[moved] * (shift[moved] @ gravity)))
+            if np.any(self.rate != 0.0):
+                before = p.kinetic_energy()
+                p.velocity[moved] += periods[moved] * self.rate
+                kinetic += p.kinetic_energy() - before
         p.position += shift
         return kinetic, potential
 
     def saved(self) -> dict[str, NDArray]:
-        """The shear's offset and velocity and how far it has slid since the last rebuild (:data:`MEMBERS`)."""
-        return {"shear": self.shear, "shear_travel": np.array(self.shear_travel)}
+        """The shear's offset and velocity, how far the images have moved since the last rebuild, and the box
+        with its rate of stretching (:data:`MEMBERS`)."""
+        return {"shear": self.shear, "shear_travel": np.array(self.shear_travel), "lo": self.lo,
+                "period": self.period, "rate": self.rate}
 
     def load(self, saved: dict[str, NDArray]) -> None:
+        # in place: the neighbour list holds the same lo and period arrays
         self.shear[...] = saved["shear"]
         self.shear_travel = float(saved["shear_travel"])
+        for name in ("lo", "period", "rate"):
+            if name in saved:
+                getattr(self, name)[...] = saved[name]

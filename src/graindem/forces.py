@@ -123,7 +123,7 @@ class Forces:
             loops.pair_forces(c.index, p.position, p.velocity, p.omega, f_prev, t_prev, p.radius, sim.inv_mass,
                               sim.inv_inertia, p.material, sim.table, c.history, c.state, correct_timing, dt,
                               self.reach, flags.adhesion_range, flags.spin, self._bounds, f_pool, t_pool, first,
-                              self.guard, self.energy, sim.box.period, sim.box.shear, c.live,
+                              self.guard, self.energy, sim.box.period, sim.box.shear, sim.box.rate, c.live,
                               c.reporting() if record else _NO_REPORT, record)
         else:
             for chunk in range(self.threads):  # the buffers that the pair loop clears and the wall loop adds to

@@ -109,7 +109,9 @@ def sliding_fraction(sim, contacts: dict | None = None) -> float:
     i, j = c["i"][acting], c["j"][acting]
     fn = np.einsum("ca,ca->c", f, n)
     ft = np.linalg.norm(f - fn[:, None] * n, axis=1)
-    other = np.where(j >= 0, p.material[np.maximum(j, 0)], sim.walls.material[np.maximum(-1 - j, 0)])
+    other = p.material[np.maximum(j, 0)]
+    if np.any(j < 0):
+        other = np.where(j >= 0, other, sim.walls.material[np.maximum(-1 - j, 0)])
     mu = sim.table[p.material[i], other, MU]
     return float(np.mean((mu > 0.0) & (ft >= SLIDING * mu * np.abs(fn))))
 

@@ -41,7 +41,8 @@ class EnergyLedger:
     inserted : brought in by added particles (an inlet)
     wrap : potential energy of the periodic wraps: moving a centre by a period along gravity changes
         -m g . x without work
-    shear : the kinetic energy that Lees-Edwards wraps have changed, booked with the boundary's work
+    shear : the kinetic energy that Lees-Edwards wraps, wraps across a stretching box and changes of its rate
+        have changed, booked with the boundary's work
     start : :meth:`energies` at the start, which the energy guard compares with (None without the ledger)
     """
 

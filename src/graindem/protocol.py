@@ -24,7 +24,7 @@ import numpy as np
 from .contact import ContactModel
 from .errors import GraindemError, InputError
 from .lab import unbalanced_force
-from .servo import AXES, AxisControl, StressBox
+from .servo import AXES, AxisControl, Servo
 
 __all__ = ["Converged", "Stage", "StageFailed", "run_stages", "with_friction"]
 
@@ -68,7 +68,7 @@ class Stage:
     until : end on convergence (:class:`Converged`); then ``max_time`` [s] is required
     max_time : the longest the stage may take to converge [s]
     servo : the box's axes from this stage on ({"x": AxisControl or (mode, target), ...}, as
-        :meth:`graindem.servo.StressBox.set_controls`); None keeps them
+        :meth:`graindem.servo.Servo.set_controls`); None keeps them
     friction : the Coulomb coefficient from this stage on: one number for the pairs without a mu of their own,
         or {(a, b): mu} for pairs of materials (:func:`with_friction`); None keeps it
     max_rate : the servo's cap [1/s] from this stage on; None keeps it
@@ -113,7 +113,7 @@ def with_friction(model: ContactModel, friction: float | Mapping[tuple[int, int]
                                                            for a, b, c in rows.values()))
 
 
-def _diagnosis(stage: Stage, sim, servo: StressBox | None, unbalanced: float) -> str:
+def _diagnosis(stage: Stage, sim, servo: Servo | None, unbalanced: float) -> str:
     """What a stage that did not converge had reached."""
     until = stage.until
     assert until is not None
@@ -131,7 +131,7 @@ def _diagnosis(stage: Stage, sim, servo: StressBox | None, unbalanced: float) ->
     return "; ".join(parts)
 
 
-def _apply(sim, stage: Stage, servo: StressBox | None, starting: bool) -> None:
+def _apply(sim, stage: Stage, servo: Servo | None, starting: bool) -> None:
     """Make the changes of ``stage`` (at its start; ``starting`` False when a restart passes over it again: the
     strain origin and the integral then come from the checkpoint)."""
     if stage.friction is not None:
@@ -151,7 +151,7 @@ def _apply(sim, stage: Stage, servo: StressBox | None, starting: bool) -> None:
         stage.start(sim)
 
 
-def _run_stage(sim, stage: Stage, everyone: list, servo: StressBox | None, should_stop: Callable | None) -> bool:
+def _run_stage(sim, stage: Stage, everyone: list, servo: Servo | None, should_stop: Callable | None) -> bool:
     """Run ``stage`` from where :attr:`Simulation.protocol_state` says it stands (``start``: its first step,
     ``held``: steps converged in a row); False when ``should_stop`` ended the run first."""
     state = sim.protocol_state
@@ -177,7 +177,7 @@ def _run_stage(sim, stage: Stage, everyone: list, servo: StressBox | None, shoul
             raise StageFailed(_diagnosis(stage, sim, servo, unbalanced))
 
 
-def run_stages(sim, stages: Sequence[Stage], observers: Sequence = (), servo: StressBox | None = None,
+def run_stages(sim, stages: Sequence[Stage], observers: Sequence = (), servo: Servo | None = None,
                after: Callable | None = None, should_stop: Callable[[], bool] | None = None,
                resume: bool = False) -> list[dict]:
     """Run ``stages`` one after the other, firing ``observers`` (and the ``servo``, which fires first: it sets
@@ -185,7 +185,7 @@ def run_stages(sim, stages: Sequence[Stage], observers: Sequence = (), servo: St
     ``should_stop`` is asked after every step (:meth:`Simulation.run`), and a yes ends the run there.
 
     Where the run stands is kept in :attr:`Simulation.protocol_state` (the stage, its first step, the steps
-    converged in a row, and the servo's :meth:`~graindem.servo.StressBox.saved` arrays), which checkpoints
+    converged in a row, and the servo's :meth:`~graindem.servo.Servo.saved` arrays), which checkpoints
     carry: with ``resume``, a simulation loaded from one continues in the stage it was in, as if never stopped
     (after the last stage: nothing is left to run); without, the stages start from the first.
     Returns per stage run here its name, its steps and the time it ended [s]."""

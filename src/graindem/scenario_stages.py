@@ -1,5 +1,5 @@
-"""The ``[servo]`` table and the ``[[stage]]`` tables of a scenario: a box of stress-controlled walls
-(:mod:`graindem.servo`) and a run in stages (:mod:`graindem.protocol`).
+"""The ``[servo]`` table and the ``[[stage]]`` tables of a scenario: a box of stress-controlled walls, or the
+stress-controlled periodic cell (:mod:`graindem.servo`), and a run in stages (:mod:`graindem.protocol`).
 
 Each axis of the box is held by a mode and a target, as flat keys (``x = "stress"``, ``x_target = 1e5``), in
 ``[servo]`` from the start and in any ``[[stage]]`` from that stage on. A stage ends on ``steps``, ``duration``
@@ -16,7 +16,7 @@ import numpy as np
 from .errors import InputError
 from .keys import Key, validate_table
 from .protocol import Converged, Stage
-from .servo import AXES, MODES, AxisControl, StressBox, box_walls
+from .servo import AXES, MODES, AxisControl, Servo, StressBox, StressCell, box_walls
 from .walls import Walls
 
 __all__ = ["STAGE_SCHEMA", "StagedRun", "parse_staged_run"]
@@ -35,13 +35,15 @@ def _axis_keys(default: str | None) -> dict[str, Key]:
 
 STAGE_SCHEMA: dict[str, dict[str, Key]] = {
     "servo": {
-        "box_min": Key("vec3", "lower corner of the box whose walls the servo drives [m]; its 2 x dimension walls "
-                               "(x-, x+, y-, y+, z-, z+) come after the [[wall]]s", required=True),
-        "box_max": Key("vec3", "upper corner of that box [m]", required=True),
+        "boundary": Key("str", "what the servo drives: walls (a box of 2 x dimension walls, x-, x+, y-, y+, z-, z+, "
+                               "after the [[wall]]s) or cell (the periodic box, periodic along every axis)",
+                        "walls", choices=("walls", "cell")),
+        "box_min": Key("vec3", "walls: lower corner of the box whose walls the servo drives [m]"),
+        "box_max": Key("vec3", "walls: upper corner of that box [m]"),
         "material": Key("str", "name of the [[material]] of the box's walls"),
         "max_rate": Key("float", "the cap of every stress-controlled axis's strain rate [1/s]: a real maximum",
                         required=True, exclusive_minimum=0.0),
-        "gain": Key("float", "a bound on the control law's gain [1/s] besides the walls' stiffness",
+        "gain": Key("float", "a bound on the control law's gain [1/s] besides the boundary's stiffness",
                     exclusive_minimum=0.0),
         "every": Key("int", "steps between two firings of the servo", 10, minimum=1),
         **_axis_keys("fixed"),
@@ -80,17 +82,19 @@ class StagedRun:
     material: int = 0  # of the box's walls
 
     def walls(self, walls: Walls, dimension: int) -> Walls:
-        """The scenario's ``walls`` (copied) and after them the box's, if there is a box."""
-        if self.servo is None:
+        """The scenario's ``walls`` (copied) and after them the box's, if there is a box of walls."""
+        if self.servo is None or self.servo["boundary"] == "cell":
             return walls.copy()
         return walls.concatenate(box_walls(self.servo["box_min"], self.servo["box_max"], dimension, self.material))
 
-    def make_servo(self, sim, first: int) -> StressBox:
-        """The servo of the simulation's walls ``first`` on (the box)."""
+    def make_servo(self, sim, first: int) -> Servo:
+        """The servo of the simulation's walls ``first`` on (the box), or of its periodic cell."""
         assert self.servo is not None
         t = self.servo
-        return StressBox(sim, _controls(t, sim.dimension, "servo") or {}, t["max_rate"], t["gain"], first,
-                         t["every"])
+        controls = _controls(t, sim.dimension, "servo") or {}
+        if t["boundary"] == "cell":
+            return StressCell(sim, controls, t["max_rate"], t["gain"], t["every"])
+        return StressBox(sim, controls, t["max_rate"], t["gain"], first, t["every"])
 
 
 def _controls(table: dict[str, Any], dimension: int, path: str) -> dict[str, AxisControl] | None:
@@ -132,8 +136,21 @@ def parse_staged_run(data: dict[str, Any], simulation: dict[str, Any], names: di
                 raise InputError(f"no [[material]] is named {servo['material']!r}; known: {', '.join(names) or 'none'}",
                                  key="servo.material")
             material = names[servo["material"]]
-        if not np.all(np.asarray(servo["box_max"])[:dimension] > np.asarray(servo["box_min"])[:dimension]):
-            raise InputError("must exceed box_min along every axis", key="servo.box_max")
+        if servo["boundary"] == "cell":
+            for axis in AXES[:dimension]:
+                if simulation[f"periodic_{axis}"] is None:
+                    raise InputError(f"boundary = 'cell' drives the periodic box: set simulation.periodic_{axis}",
+                                     key="servo.boundary")
+            for name in ("box_min", "box_max", "material"):
+                if servo[name] is not None:
+                    raise InputError("a cell has no walls: leave it out, or set boundary = 'walls'",
+                                     key=f"servo.{name}")
+        else:
+            for name in ("box_min", "box_max"):
+                if servo[name] is None:
+                    raise InputError("the box of walls needs it [m] (or boundary = 'cell')", key=f"servo.{name}")
+            if not np.all(np.asarray(servo["box_max"])[:dimension] > np.asarray(servo["box_min"])[:dimension]):
+                raise InputError("must exceed box_min along every axis", key="servo.box_max")
     stages = []
     for k, raw in enumerate(raw_stages):
         path = f"stage[{k}]"

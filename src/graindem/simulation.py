@@ -411,9 +411,9 @@ class Simulation:
             # the neighbour list must also be rebuilt before a wall has closed half the skin on a particle
             motion.advance(dt, (self.step_count + 1) * dt, p)
             moved2 = (math.sqrt(moved2) + motion.travel) ** 2
-        if box.shear[1] != 0.0:
-            # Lees-Edwards: the images above and below slide along x; a pair across the boundary closes by
-            # at most the two displacements and the slide
+        if box.moves:
+            # Lees-Edwards or a stretching box: the images move; a pair across the boundary closes by at most
+            # the two displacements and the images' travel
             box.slide(dt)
             moved2 = (math.sqrt(moved2) + motion.travel + 0.5 * box.shear_travel) ** 2
         # the loops look at contacts up to this gap (Forces.evaluate): each must be in the lists by then
@@ -494,6 +494,12 @@ class Simulation:
             return {k: v[keep].copy() for k, v in self._held_report.items()}
         return acting_contacts(ContactList.empty(self.pairs.history.shape[1]) if walls_only else self.pairs,
                                self.wall_contacts)
+
+    def set_cell_rate(self, rate) -> None:
+        """Stretch the periodic box at ``rate`` (3,) dL/dt [m/s] from now on (:meth:`PeriodicBox.set_rate`; a
+        stress-controlled cell, :class:`graindem.servo.StressCell`); the kinetic energy that the change of the
+        affine flow gives the particles is booked as the boundary's work."""
+        self.books.shear += self.box.set_rate(rate, self.particles)
 
     def energy_ledger(self) -> dict[str, float]:
         """Where the energy is now [J]: kinetic, rotational, potential (-sum m g . x over free particles),

@@ -4,7 +4,8 @@
 
 with f_ij the force on i, r_ij = x_i - x_j the branch vector from j to the (image of the) particle i it
 touches, and v'_i the velocity relative to the mean flow (with Lees-Edwards shear the streaming profile
-u_x = shear_rate y is taken off); compression positive [Pa] (Christoffersen, Mehrabadi and Nemat-Nasser
+u_x = shear_rate y is taken off, in a stretching box the affine flow u_k = (Ldot_k / L_k) (x_k - c_k));
+compression positive [Pa] (Christoffersen, Mehrabadi and Nemat-Nasser
 1981, J. Appl. Mech. 48:339, doi:10.1115/1.3157619). Contacts with walls are not included: this is the
 stress inside a periodic box, or inside a region away from walls.
 """
@@ -36,6 +37,11 @@ def stress(sim, volume: float | None = None) -> NDArray[np.float64]:
     if box.shear[1] != 0.0:
         rate = box.shear[1] / box.period[1]
         fluctuation[:, 0] -= rate * (p.position[:, 1] - box.lo[1] - 0.5 * box.period[1])
+    stretching = box.rate != 0.0
+    if np.any(stretching):
+        centre = box.lo + 0.5 * box.period
+        fluctuation[:, stretching] -= (box.rate / np.where(stretching, box.period, 1.0))[stretching] * (
+            p.position[:, stretching] - centre[stretching])
     fluctuation -= np.average(fluctuation, axis=0, weights=p.mass)
     kinetic_part = np.einsum("n,na,nb->ab", p.mass, fluctuation, fluctuation)
     return (contact_part + kinetic_part) / volume

@@ -62,7 +62,7 @@ from .layout import (
 )
 from .surfaces import wall_gap
 from .twins import Twins, twins
-from .vec3 import add, axpy, cross, dot, load, periods_up, scale, sheared_image, sub
+from .vec3 import add, axpy, cross, dot, image_velocity, load, scale, sheared_image, sub
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -299,8 +299,8 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
     @twins(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
     def pair_forces(
         pairs, x, v, w, f_prev, t_prev, radius, inv_mass, inv_inertia, material, table, hist, state, correct_timing,
-        dt, reach, adhesion_range, spin, bounds, f_pool, t_pool, first, guard, energy, period, shear, live, report,
-        record,
+        dt, reach, adhesion_range, spin, bounds, f_pool, t_pool, first, guard, energy, period, shear, rate, live,
+        report, record,
     ):
         """Contact forces of the candidate pairs, added to the per-chunk buffers.
 
@@ -316,9 +316,10 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
         pair marked CROSSED (-1); energy (C, NENERGY) the chunk's energy sums (zeros without ``ledger``); period
         (3,): box lengths of periodic axes [m] (0 elsewhere), along which the separation is the one to the nearest
         image; shear (2,): Lees-Edwards offset [m] and velocity [m/s] along x of the images one period up along y
-        (zeros without shear). A contact with such an image is driven by the moving boundary: its work, k shear[1]
-        F_x dt, is booked as WALL_WORK, as is the work of a fixed particle (zero inverse mass) that moves or turns,
-        f . v_c dt with v_c its contact point's velocity. live
+        (zeros without shear); rate (3,): dL/dt of the periods [m/s] of a stretching box (zeros without). A contact
+        with an image that moves (:func:`graindem._kernels.vec3.image_velocity`, u) is driven by the moving
+        boundary: its work, f . u dt, is booked as WALL_WORK, as is the work of a fixed particle (zero inverse mass)
+        that moves or turns, f . v_c dt with v_c its contact point's velocity. live
         (P,) uint32 is work space: the pairs each chunk hands to the law. With ``record``, each acting pair's row of
         report (P, NREPORT) receives what it did (a report of no rows will do without).
         """
@@ -361,9 +362,9 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
                 i = np.uint64(pairs[p, 0])
                 j = np.uint64(pairs[p, 1])
                 dx = sub(load(x, i), load(x, j))
-                images = 0.0  # periods along y between i and the image of j it touches (Lees-Edwards)
+                boundary = (0.0, 0.0, 0.0)  # the velocity of the image of j that i touches relative to j
                 if periodic:
-                    images = periods_up(dx, period)
+                    boundary = image_velocity(dx, period, shear, rate)
                     dx = sheared_image(dx, period, shear)
                 d2 = dot(dx, dx)
                 rsum = radius[i] + radius[j]
@@ -383,7 +384,6 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
                 li = radius[i] - 0.5 * h
                 lj = radius[j] - 0.5 * h
                 vs = sub(_point_velocity(v, w, i, li, n), _point_velocity(v, w, j, -lj, n))
-                boundary = (images * shear[1], 0.0, 0.0)  # the velocity of j's image relative to j
                 vs = sub(vs, boundary)
                 vd = vs
                 accel_n = 0.0
@@ -404,7 +404,7 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
                     state[p] = IDLE
                     continue
                 if ledger:
-                    e_shear += boundary[0] * f[0] * dt
+                    e_shear += dot(boundary, f) * dt
                     # a fixed particle moves (and turns) as it is told, like a wall: the work it does through the
                     # contact is brought in from outside, f . (its contact point's velocity) dt
                     if inv_mass[i] == 0.0:

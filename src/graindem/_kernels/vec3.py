@@ -58,6 +58,18 @@ def periods_up(d, period):
 
 
 @njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
+def image_velocity(d, period, shear, rate):
+    """The velocity [m/s] (tuple) of the nearest periodic image of j relative to j itself, for the separation
+    d = x_i - x_j [m] (tuple, before wrapping, :func:`sheared_image`): an image n_k periods away along k (n_k =
+    round(d_k / L_k), x after the Lees-Edwards offset) moves at n_y shear[1] along x (Lees-Edwards) and
+    n_k rate_k along k (a box stretching at rate (3,) dL/dt [m/s])."""
+    ny = periods_up(d, period)
+    nx = round((d[0] - ny * shear[0]) / period[0]) if period[0] > 0.0 else 0.0
+    nz = round(d[2] / period[2]) if period[2] > 0.0 else 0.0
+    return (ny * shear[1] + nx * rate[0], ny * rate[1], nz * rate[2])
+
+
+@njit(cache=True, error_model="numpy", fastmath=CONTACT_MATH)
 def sheared_image(d, period, shear):
     """The separation d [m] (tuple) wrapped to its nearest periodic image: along each axis with a period
     L > 0 (``period`` (3,); 0 = not periodic), d - L round(d / L). With Lees-Edwards shear the images one

@@ -33,9 +33,10 @@ from ..lab import love_weber
 from ..materials import Material
 from ..particles import Particles
 from ..protocol import Converged, Stage, run_stages
-from ..servo import StressBox, box_walls
+from ..servo import Servo, StressBox, StressCell, box_walls
 from ..simulation import Simulation
 from ..timestep import contact_types, quasi_static_time_step
+from ..walls import Walls
 from .triaxial import SLOW
 
 DIAMETER = 1.0e-3
@@ -62,21 +63,33 @@ def fcc_sites(layers: int, diameter: float) -> np.ndarray:
 
 
 def fcc_failure(mu: float, layers: int = 6, sigma3: float = 1.0e5, k_n: float = 1.0e7,
-                strain: float = 4.0e-3, rate: float = 0.5) -> dict:
-    """Load an FCC cube of ``layers``^3 sites (d = 1 mm, linear springs k_n [N/m], k_t = k_n / 2, friction mu,
-    frictionless walls) to sigma3 [Pa] on every axis, then compress along z at ``rate`` [1/s] with sigma3 held on
-    x and y, to the axial ``strain``. Returns the largest sigma_z / sigma_3 reached, Thornton's ratio and the
-    series (axial strain, stress ratio)."""
+                strain: float = 4.0e-3, rate: float = 0.5, boundary: str = "cell") -> dict:
+    """Load an FCC cube of ``layers``^3 sites (d = 1 mm, linear springs k_n [N/m], k_t = k_n / 2, friction mu) to
+    sigma3 [Pa] on every axis, then compress along z at ``rate`` [1/s] with sigma3 held on x and y, to the axial
+    ``strain``. ``boundary``: "cell", a periodic cell (``layers`` even) whose every sphere is alike, or "walls",
+    frictionless walls, against which the outer spheres lack the neighbours that would hold their tangential
+    forces (the ratio falls short of Thornton's once mu > 0). Returns the largest sigma_z / sigma_3 reached,
+    Thornton's ratio and the series (axial strain, stress ratio)."""
     x = fcc_sites(layers, DIAMETER)
-    side = (layers - 1) * DIAMETER / math.sqrt(2.0) + DIAMETER
     particles = Particles.create(x, 0.5 * DIAMETER, density=DENSITY)
     mass = DENSITY * math.pi / 6.0 * DIAMETER**3
-    model = contact_model("linear", k_n=k_n, restitution=0.2, k_t=0.5 * k_n, mu=mu,
-                          pair_overrides=((0, 1, (("mu", 0.0),)),), reference_mass=mass)
-    walls = box_walls([0.0] * 3, [side] * 3, 3, material=1)
-    sim = Simulation(particles, walls, model, dt=_dt(particles, walls, model), gravity=(0.0, 0.0, 0.0),
-                     skin=0.05 * DIAMETER)
-    servo = StressBox(sim, {a: ("stress", sigma3) for a in "xyz"}, max_rate=10.0 * rate)
+    servo: Servo
+    if boundary == "cell":
+        if layers % 2:
+            raise ValueError("a periodic FCC cell needs an even number of layers")
+        period = layers * DIAMETER / math.sqrt(2.0)
+        model = contact_model("linear", k_n=k_n, restitution=0.2, k_t=0.5 * k_n, mu=mu, reference_mass=mass)
+        sim = Simulation(particles, None, model, dt=_dt(particles, Walls.create(), model), gravity=(0.0, 0.0, 0.0),
+                         skin=0.05 * DIAMETER, periodic=[(0.0, period)] * 3)
+        servo = StressCell(sim, {a: ("stress", sigma3) for a in "xyz"}, max_rate=10.0 * rate)
+    else:
+        side = (layers - 1) * DIAMETER / math.sqrt(2.0) + DIAMETER
+        model = contact_model("linear", k_n=k_n, restitution=0.2, k_t=0.5 * k_n, mu=mu,
+                              pair_overrides=((0, 1, (("mu", 0.0),)),), reference_mass=mass)
+        walls = box_walls([0.0] * 3, [side] * 3, 3, material=1)
+        sim = Simulation(particles, walls, model, dt=_dt(particles, walls, model), gravity=(0.0, 0.0, 0.0),
+                         skin=0.05 * DIAMETER)
+        servo = StressBox(sim, {a: ("stress", sigma3) for a in "xyz"}, max_rate=10.0 * rate)
     until = Converged(stress_error=1e-3, unbalanced=1e-3, hold=200, check_every=20)
     run_stages(sim, [Stage("isotropic", until=until, max_time=0.05)], servo=servo)
     servo.reset_strain(sim)
@@ -88,7 +101,7 @@ def fcc_failure(mu: float, layers: int = 6, sigma3: float = 1.0e5, k_n: float = 
         s = servo.stress
         series.append((float(servo.strain(sim)[2]), float(s[2] / (0.5 * (s[0] + s[1])))))
     ratios = np.array([r for _, r in series])
-    return {"mu": mu, "ratio": float(ratios.max()), "thornton": thornton_ratio(mu),
+    return {"mu": mu, "ratio": float(ratios.max()), "thornton": thornton_ratio(mu), "boundary": boundary,
             "error": float(ratios.max() / thornton_ratio(mu) - 1.0), "series": series, "particles": len(x)}
 
 

@@ -1,11 +1,13 @@
-"""Drained triaxial compression of a sample of spheres between six servo-controlled walls, and biaxial
-compression of discs between four (``Sample(dimension=2)``, after Cundall and Strack 1979, Geotechnique 29:47,
-doi:10.1680/geot.1979.29.1.47; stresses are then forces per length of wall [N/m]).
+"""Drained triaxial compression of a sample of spheres between six servo-controlled walls or in a servo-controlled
+periodic cell (``Sample(boundary="cell")``: no walls, every sphere has neighbours all round), and biaxial
+compression of discs between four walls or in a periodic rectangle (``Sample(dimension=2)``, after Cundall and
+Strack 1979, Geotechnique 29:47, doi:10.1680/geot.1979.29.1.47; stresses are then forces per length [N/m]).
 
 Preparation (:func:`prepare`): spheres placed at random (d = d50 (1 +- spread), uniform) in a cube are
 compressed isotropically to p0 with the compaction friction mu_c (0 gives a dense sample, the test friction a
 loose one), until the stresses hold p0 within 1 % and the unbalanced force is below 1 %; then the test friction
-mu is set and the sample re-equilibrates; the strains are measured from there. Walls are frictionless.
+mu is set and the sample re-equilibrates; the strains are measured from there. Walls are frictionless; the
+stresses of a cell are its Love-Weber averages.
 
 Shear (:func:`shear`): the axial walls (z; y in 2D) close at a constant strain rate while the lateral walls hold the
 confining stress sigma3 = p0; every ``every`` steps a row of :func:`state` is kept.
@@ -41,9 +43,10 @@ from ..lab import (
 )
 from ..particles import Particles
 from ..protocol import Converged, Stage, run_stages
-from ..servo import StressBox, box_walls
+from ..servo import Servo, StressBox, StressCell, box_walls
 from ..simulation import Simulation
 from ..timestep import contact_types, quasi_static_time_step
+from ..walls import Walls
 
 SLOW = 0.01
 """The impact speed [m/s] the contacts' duration is evaluated at (the linear law does not depend on it)."""
@@ -66,6 +69,7 @@ class Sample:
     rate : the axial strain rate of the shear [1/s]; compaction_rate: the servo's cap while compacting [1/s]
     seed : of the random placement
     dimension : 3 (triaxial, axial axis z) or 2 (biaxial compression of discs, axial axis y)
+    boundary : "walls" (frictionless servo walls) or "cell" (a servo-controlled periodic cell)
     """
 
     particles: int = 600
@@ -82,6 +86,7 @@ class Sample:
     compaction_rate: float = 20.0
     seed: int = 1
     dimension: int = 3
+    boundary: str = "walls"
 
     @property
     def axes(self) -> str:
@@ -95,7 +100,7 @@ class Sample:
                              reference_mass=self.density * math.pi / 6.0 * self.d50**3)
 
 
-def prepare(sample: Sample, converged: Converged | None = None) -> tuple[Simulation, StressBox, dict]:
+def prepare(sample: Sample, converged: Converged | None = None) -> tuple[Simulation, Servo, dict]:
     """The sample compacted to p0 and re-equilibrated with the test friction (module docstring); returns the
     simulation, its servo and the state after preparation (:func:`state` with the seed and the stages)."""
     rng = np.random.default_rng(sample.seed)
@@ -106,14 +111,18 @@ def prepare(sample: Sample, converged: Converged | None = None) -> tuple[Simulat
                                                                                       0.45)
     side = (solid / fraction) ** (1.0 / dim)
     top = np.where(np.arange(3) < dim, side, 0.0)
+    cell = sample.boundary == "cell"
     centres, radii = random_fill([0.0] * 3, top, d, dim, sample.seed)
     particles = Particles.create(centres, radii, density=sample.density)
-    walls = box_walls([0.0] * 3, top, dim, material=WALL)
+    walls = Walls.create() if cell else box_walls([0.0] * 3, top, dim, material=WALL)
+    # a cell one diameter wider keeps the spheres off each other's periodic images
+    periodic = [(0.0, side + float(d.max())) if k < dim else None for k in range(3)] if cell else None
     sim = Simulation(particles, walls, sample.contact(), dt=quasi_static_time_step(
                          contact_types(particles, walls, sample.contact(), SLOW)),
-                     gravity=(0.0, 0.0, 0.0), skin=0.1 * sample.d50, dimension=dim)
+                     gravity=(0.0, 0.0, 0.0), skin=0.1 * sample.d50, dimension=dim, periodic=periodic)
     p0 = sample.p0
-    servo = StressBox(sim, {a: ("stress", p0) for a in sample.axes}, max_rate=sample.compaction_rate)
+    servo: Servo = (StressCell if cell else StressBox)(sim, {a: ("stress", p0) for a in sample.axes},
+                                                       max_rate=sample.compaction_rate)
     until = converged or Converged(stress_error=1e-2, unbalanced=1e-2, hold=500, check_every=50)
     slow = 2.0 * sample.rate
     stages = [Stage("compaction", until=until, max_time=2.0 / sample.compaction_rate),
@@ -123,7 +132,7 @@ def prepare(sample: Sample, converged: Converged | None = None) -> tuple[Simulat
     return sim, servo, {**state(sim, servo, sample), "seed": sample.seed, "stages": done}
 
 
-def state(sim: Simulation, servo: StressBox, sample: Sample) -> dict:
+def state(sim: Simulation, servo: Servo, sample: Sample) -> dict:
     """Where the test stands: axial (the last axis) and volumetric strain, the boundary and the Love-Weber stresses
     of each axis, p, q, q/p, porosity, void ratio, coordination, sliding, the quasi-static numbers."""
     volume = servo.volume(sim)
@@ -152,7 +161,7 @@ def state(sim: Simulation, servo: StressBox, sample: Sample) -> dict:
     }
 
 
-def shear(sim: Simulation, servo: StressBox, sample: Sample, axial_strain: float = 0.25,
+def shear(sim: Simulation, servo: Servo, sample: Sample, axial_strain: float = 0.25,
           every: int = 500) -> list[dict]:
     """Compress along the axial (last) axis at ``sample.rate`` to ``axial_strain`` (logarithmic), the lateral
     stress held at p0; the rows of :func:`state` every ``every`` steps, the first at the start."""
