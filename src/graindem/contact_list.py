@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from ._kernels.history import active_rows, carry_rows
 from ._kernels.layout import (
     ACTING,
+    ENERGY_HELD,
     FN_DAMPING,
     FN_ELASTIC,
     FORCE,
@@ -130,7 +131,8 @@ class ContactList:
 def acting_contacts(pairs: ContactList, wall_contacts: ContactList) -> dict[str, NDArray]:
     """The contacts of both lists that acted in the step their reports were written in, pairs first:
     ``i``, ``j``, ``overlap`` [m], ``fn_elastic`` [N], ``fn_damping`` [N], ``normal`` (unit, from j to i) and
-    ``force`` on i [N] (:meth:`graindem.simulation.Simulation.contacts`)."""
+    ``force`` on i [N], ``energy`` the elastic energy it holds [J]
+    (:meth:`graindem.simulation.Simulation.contacts`)."""
     rows = [(c.index[a], c.history[a], c.report[a]) for c in (pairs, wall_contacts) for a in [c.state != IDLE]]
     index = np.concatenate([r[0] for r in rows])
     hist = np.concatenate([r[1] for r in rows])
@@ -143,4 +145,5 @@ def acting_contacts(pairs: ContactList, wall_contacts: ContactList) -> dict[str,
         "fn_damping": report[:, FN_DAMPING],
         "normal": hist[:, NORMAL:NORMAL + 3],
         "force": report[:, FORCE:FORCE + 3],
+        "energy": report[:, ENERGY_HELD],
     }

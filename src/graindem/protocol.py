@@ -75,6 +75,8 @@ class Stage:
     gravity : the acceleration of gravity (3,) [m/s^2] from this stage on (:meth:`Simulation.change_gravity`);
         None keeps it
     reset_strain : measure the box's strains from the start of this stage
+    remove_walls : the walls (indices) taken away at the stage's start, as a gate is lifted
+        (:meth:`Simulation.remove_walls`)
     start : anything else to change at the start, a function of the simulation
     """
 
@@ -88,6 +90,7 @@ class Stage:
     max_rate: float | None = None
     gravity: tuple[float, float, float] | None = None
     reset_strain: bool = False
+    remove_walls: tuple[int, ...] = ()
     start: Callable | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
@@ -138,6 +141,8 @@ def _apply(sim, stage: Stage, servo: Servo | None, starting: bool) -> None:
         sim.change_contact(with_friction(sim.contact, stage.friction))
     if stage.gravity is not None:
         sim.change_gravity(stage.gravity, book=starting)
+    if stage.remove_walls and starting:  # a restart finds them gone in its checkpoint
+        sim.remove_walls(stage.remove_walls)
     if servo is not None:
         if stage.servo is not None:
             servo.set_controls({**servo.by_axis(), **stage.servo}, sim if starting else None)

@@ -67,6 +67,8 @@ STAGE_SCHEMA: dict[str, dict[str, Key]] = {
         "gravity": Key("vec3", "the acceleration of gravity from this stage on [m/s^2] (the potential energy "
                                "keeps its value: changing the field does no work)"),
         "reset_strain": Key("bool", "measure the box's strains from the start of this stage", False),
+        "remove_walls": Key("list", "the [[wall]]s (their indices, 0 for the first) taken away at the stage's "
+                                    "start, as a gate is lifted: they touch nothing from then on"),
         **_axis_keys(None),
     },
 }
@@ -163,6 +165,11 @@ def parse_staged_run(data: dict[str, Any], simulation: dict[str, Any], names: di
             raise InputError("converge = true needs max_time [s], after which the stage fails", key=f"{path}.max_time")
         if t["gravity"] is not None and dimension == 2 and t["gravity"][2] != 0.0:
             raise InputError("must lie in the xy plane in 2D", key=f"{path}.gravity")
+        gone = t["remove_walls"] or []
+        n_walls = len(data.get("wall", []))
+        if not all(isinstance(k, int) and not isinstance(k, bool) and 0 <= k < n_walls for k in gone):
+            raise InputError(f"give indices of [[wall]]s, 0 to {n_walls - 1}; got {gone!r}",
+                             key=f"{path}.remove_walls")
         controls = _controls(t, dimension, path)
         if servo is None and (controls or t["max_rate"] is not None or t["reset_strain"]):
             raise InputError("the stage changes the servo, but the scenario has no [servo] table", key=path)
@@ -170,7 +177,7 @@ def parse_staged_run(data: dict[str, Any], simulation: dict[str, Any], names: di
         stages.append(Stage(t["name"], steps=t["steps"], time=t["duration"], until=until, max_time=t["max_time"],
                             servo=controls, friction=t["friction"], max_rate=t["max_rate"],
                             gravity=None if t["gravity"] is None else tuple(t["gravity"]),
-                            reset_strain=t["reset_strain"]))
+                            reset_strain=t["reset_strain"], remove_walls=tuple(gone)))
     if not stages:
         raise InputError("a [servo] table needs [[stage]]s: they say how long the run lasts", key="stage")
     return StagedRun(servo, tuple(stages), material)

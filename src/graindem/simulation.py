@@ -36,6 +36,7 @@ from ._kernels.surfaces import wall_candidates as wall_candidates_kernel
 from ._kernels.triangles import mesh_contacts, triangle_candidates
 from ._kernels.twins import use_parallel
 from .boundaries import PeriodicBox
+from .changes import Changes
 from .contact import ContactModel
 from .contact_list import ContactList, acting_contacts
 from .errors import InputError
@@ -96,7 +97,7 @@ def _part(state: dict[str, NDArray], piece: str) -> dict[str, NDArray]:
     return {k.split(".", 1)[1]: v for k, v in state.items() if k.startswith(piece + ".")}
 
 
-class Simulation:
+class Simulation(Changes):
     """A DEM simulation of spheres and planes.
 
     Parameters
@@ -268,35 +269,6 @@ class Simulation:
         if self.forces.flags.rolling and self.ledger:
             used.append(rolling_work.pick(par))
         return used
-
-    def change_contact(self, contact: ContactModel) -> None:
-        """Go on with the contact model ``contact`` (a stage's new friction, :mod:`graindem.protocol`): its table
-        replaces the current one from the next step; the histories are kept (a spring beyond the new Coulomb
-        limit slides in the next step). The model must need the same contact loops (:meth:`ContactModel.flags`):
-        the kernels are compiled for them."""
-        table = contact.table(self.table.shape[0])
-        flags = contact.flags(table, self._largest_radius)  # as the run's loops were chosen: inlets included
-        if flags != self.forces.flags:
-            raise InputError(f"the new contact model needs other contact loops ({flags}) than the run's "
-                             f"({self.forces.flags}): change only its parameters", key="contact")
-        self.contact, self.table = contact, table
-
-    def change_gravity(self, gravity, book: bool = True) -> None:
-        """Go on with the acceleration of gravity ``gravity`` (3,) [m/s^2] from the next step (a stage's change,
-        :mod:`graindem.protocol`). With ``book``, the force of this step takes the change too (the next half kick
-        reads it), and the potential energy -sum m g . x keeps its value in the ledger (changing the field does no
-        work: the ledger's wrap term takes the jump); without, only the field changes (a restart, whose
-        checkpoint holds both already)."""
-        new = np.array(gravity, dtype=np.float64).reshape(3)
-        if self.dimension == 2 and new[2] != 0.0:
-            raise InputError("gravity must lie in the xy plane in 2D", key="gravity")
-        if book:
-            p = self.particles
-            free = ~p.fixed
-            change = new - self.gravity
-            self.forces.force[free] += p.mass[free, None] * change
-            self.books.wrap += float(np.sum(p.mass[free] * (p.position[free] @ change)))
-        self.gravity[...] = new
 
     def warn(self, message: str) -> None:
         """Keep ``message`` in :attr:`warnings` (summary.json lists them) and log it."""
@@ -494,12 +466,6 @@ class Simulation:
             return {k: v[keep].copy() for k, v in self._held_report.items()}
         return acting_contacts(ContactList.empty(self.pairs.history.shape[1]) if walls_only else self.pairs,
                                self.wall_contacts)
-
-    def set_cell_rate(self, rate) -> None:
-        """Stretch the periodic box at ``rate`` (3,) dL/dt [m/s] from now on (:meth:`PeriodicBox.set_rate`; a
-        stress-controlled cell, :class:`graindem.servo.StressCell`); the kinetic energy that the change of the
-        affine flow gives the particles is booked as the boundary's work."""
-        self.books.shear += self.box.set_rate(rate, self.particles)
 
     def energy_ledger(self) -> dict[str, float]:
         """Where the energy is now [J]: kinetic, rotational, potential (-sum m g . x over free particles),

@@ -31,10 +31,10 @@ class WallMotion:
     belt_speed : the fastest conveyor surface velocity [m/s]
     """
 
-    MEMBERS = ("point", "normal", "centre", "velocity", "edge", "span", "travel")
-    """What a checkpoint holds of the walls (:meth:`saved`): what their motion changes. Files from before
-    graindem saved ``edge`` and ``span`` (which a turning plate or mesh turns) lack them: those continue with
-    the scenario's (:data:`graindem.io.checkpoint.ADDED_LATER`)."""
+    MEMBERS = ("point", "normal", "centre", "velocity", "edge", "span", "active", "travel")
+    """What a checkpoint holds of the walls (:meth:`saved`): what their motion changes, and which are still there.
+    Files from before graindem saved ``edge`` and ``span`` (which a turning plate or mesh turns) or ``active``
+    lack them: those continue with the scenario's (:data:`graindem.io.checkpoint.ADDED_LATER`)."""
 
     def __init__(self, walls: Walls, displacement: dict | None, particles: Particles):
         self.walls = walls
@@ -112,13 +112,14 @@ class WallMotion:
         return float(speed.max(initial=0.0))
 
     def saved(self) -> dict[str, NDArray]:
-        """Where the walls are, how they move and their travel since the last rebuild (:data:`MEMBERS`)."""
+        """Where the walls are, how they move, which are there and their travel since the last rebuild
+        (:data:`MEMBERS`)."""
         wl = self.walls
         return {"point": wl.point, "normal": wl.normal, "centre": wl.centre, "velocity": wl.velocity,
-                "edge": wl.edge, "span": wl.span, "travel": np.array(self.travel)}
+                "edge": wl.edge, "span": wl.span, "active": wl.active, "travel": np.array(self.travel)}
 
     def load(self, saved: dict[str, NDArray]) -> None:
-        for name in ("point", "normal", "centre", "velocity", "edge", "span"):
+        for name in ("point", "normal", "centre", "velocity", "edge", "span", "active"):
             if name in saved:
                 getattr(self.walls, name)[...] = saved[name]
         self.travel = float(saved["travel"])

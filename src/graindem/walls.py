@@ -53,6 +53,8 @@ class Walls:
     span : (m, 3) a triangle's third vertex less its first, c - a [m] (its first is ``point``); zeros otherwise
     belt : (m, 3) surface velocity that drags the particles without moving the wall [m/s] (a conveyor)
     body : (m,) the mesh a triangle belongs to (>= 0); -1 for every other wall
+    active : (m,) whether the wall is there: a wall taken away between the stages of a run
+        (:meth:`graindem.simulation.Simulation.remove_walls`) touches nothing, and keeps its index
     """
 
     point: NDArray[np.float64]
@@ -67,6 +69,7 @@ class Walls:
     span: NDArray[np.float64]
     belt: NDArray[np.float64]
     body: NDArray[np.int32]
+    active: NDArray[np.bool_]
 
     @classmethod
     def create(
@@ -126,7 +129,7 @@ class Walls:
         drag = np.zeros((m, 3)) if belt is None else np.array(belt, dtype=np.float64).reshape(m, 3)
         owner = np.broadcast_to(np.asarray(body, dtype=np.int32), (m,)).copy()
         return cls(point=p, normal=nrm, velocity=vel, material=mat, shape=kind, size=extent, edge=side, omega=om,
-                   centre=cen, span=third, belt=drag, body=owner)
+                   centre=cen, span=third, belt=drag, body=owner, active=np.ones(m, dtype=bool))
 
     def __len__(self) -> int:
         return self.point.shape[0]

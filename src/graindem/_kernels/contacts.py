@@ -40,6 +40,7 @@ from .layout import (
     DISSIPATED_ROLLING,
     DISSIPATED_TANGENTIAL,
     E_STAR,
+    ENERGY_HELD,
     FN_DAMPING,
     FN_ELASTIC,
     FORCE,
@@ -194,13 +195,14 @@ def chunk_buffer(pool, first, c):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _write_report(report, p, h, fn_elastic, fn_damping, f):
+def _write_report(report, p, h, fn_elastic, fn_damping, f, stored):
     """Row p of the contact report (:data:`NREPORT`)."""
     report[p, OVERLAP] = h
     report[p, FN_ELASTIC] = fn_elastic
     report[p, FN_DAMPING] = fn_damping
     for k in range(3):
         report[p, FORCE + k] = f[k]
+    report[p, ENERGY_HELD] = stored
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -236,7 +238,7 @@ def _settle(ledger, extended, row, i, j, f, n, h, li, lj, law, crossed, r_min, p
         e_tangential += dtan
         e_stored += stored
     if record:
-        _write_report(report, row, h, fn_elastic, fn_damping, f)
+        _write_report(report, row, h, fn_elastic, fn_damping, f, stored)
     nxf = cross(n, f)
     _add(buf, tbuf, i, f, li, nxf, 1.0)
     if j >= 0:
@@ -247,6 +249,8 @@ def _settle(ledger, extended, row, i, j, f, n, h, li, lj, law, crossed, r_min, p
         if ledger:
             e_stored += spring
             e_rolling += released
+        if record:
+            report[row, ENERGY_HELD] += spring
         for k in range(3):
             tbuf[i, k] += torque[k]
             if j >= 0:
@@ -319,9 +323,9 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
         (zeros without shear); rate (3,): dL/dt of the periods [m/s] of a stretching box (zeros without). A contact
         with an image that moves (:func:`graindem._kernels.vec3.image_velocity`, u) is driven by the moving
         boundary: its work, f . u dt, is booked as WALL_WORK, as is the work of a fixed particle (zero inverse mass)
-        that moves or turns, f . v_c dt with v_c its contact point's velocity. live
-        (P,) uint32 is work space: the pairs each chunk hands to the law. With ``record``, each acting pair's row of
-        report (P, NREPORT) receives what it did (a report of no rows will do without).
+        that moves or turns, f . v_c dt with v_c its contact point's velocity. live (P,) uint32 is work space: the
+        pairs each chunk hands to the law. With ``record``, each acting pair's row of report (P, NREPORT) receives
+        what it did (a report of no rows will do without).
         """
         n_chunks = f_pool.shape[0] - 1
         tau = 0.5 * dt

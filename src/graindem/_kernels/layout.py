@@ -149,7 +149,10 @@ FN_DAMPING = 2
 """Point value of the dashpot's normal force c_n hdot [N] (0 while the bodies are apart at t_n)."""
 FORCE = 3
 """3 columns: the force applied on i in the step [N] (cell average)."""
-NREPORT = 6
+ENERGY_HELD = 6
+"""The elastic energy the contact holds at t_n [J]: its normal and tangential springs, its rolling spring,
+adhesion's negative potential (what the ledger books as elastic)."""
+NREPORT = 7
 
 # --- the energy sums [J] that the contact loops return for the ledger, one row per chunk -------------------
 DISSIPATED_NORMAL = 0

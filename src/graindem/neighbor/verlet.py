@@ -39,17 +39,20 @@ def remap_history(
 def wall_candidates(x: NDArray[np.float64], radius: NDArray[np.float64], walls: Walls,
                     skin: float, parallel: bool = False) -> NDArray[np.int32]:
     """(Q, 2) rows (i, -1 - k) for every particle i within ``skin`` [m] of touching wall k, sorted; the
-    triangles of meshes through their own broad phase (``parallel`` picks its compiled version)."""
+    triangles of meshes through their own broad phase (``parallel`` picks its compiled version). Walls that are
+    not ``active`` have none."""
     if len(walls) == 0 or x.shape[0] == 0:
         return np.zeros((0, 2), INDEX)
     rows = _wall_candidates(x, radius, walls.point, walls.normal, walls.shape, walls.size, walls.edge, skin)
-    if not np.any(walls.shape == TRIANGLE):
-        return rows
-    cell = float(radius.max()) + skin
-    on_meshes = triangle_candidates.pick(parallel)(x, radius, walls.shape, walls.point, walls.edge, walls.span,
-                                                   walls.normal, skin, cell)
-    rows = np.concatenate([rows, on_meshes])
-    return rows[np.lexsort((-rows[:, 1], rows[:, 0]))]
+    if np.any(walls.shape == TRIANGLE):
+        cell = float(radius.max()) + skin
+        on_meshes = triangle_candidates.pick(parallel)(x, radius, walls.shape, walls.point, walls.edge, walls.span,
+                                                       walls.normal, skin, cell)
+        rows = np.concatenate([rows, on_meshes])
+        rows = rows[np.lexsort((-rows[:, 1], rows[:, 0]))]
+    if not np.all(walls.active):
+        rows = rows[walls.active[-1 - rows[:, 1]]]
+    return rows
 
 
 class VerletList:
