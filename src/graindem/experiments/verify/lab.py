@@ -1,6 +1,6 @@
-"""T25: regular packings between servo-controlled walls against their closed forms
-(:mod:`graindem.experiments.lattices`): the stress control, the boundary and Love-Weber stresses, and the statics
-of contact networks."""
+"""T25: regular packings under servo-controlled walls and in a servo-controlled periodic cell against their closed
+forms (:mod:`graindem.experiments.lattices`): the stress control, the boundary and Love-Weber stresses, and the
+statics of contact networks with and without friction."""
 
 from __future__ import annotations
 
@@ -15,10 +15,10 @@ from .plots import _finish_figure, plt
 def t25_lattices(out: Path, quick: bool) -> Record:
     from .. import lattices
 
-    rec = Record("T25", "Packings under servo-controlled walls: a Hertz simple-cubic packing under isotropic "
-                        "pressure, and a frictionless FCC array compressed along a cube axis to failure")
+    rec = Record("T25", "Packings under servo control: a Hertz simple-cubic packing under isotropic pressure "
+                        "between walls, and FCC arrays in a periodic cell compressed along a cube axis to failure")
     cubic = lattices.hertz_cubic()
-    fcc = lattices.fcc_failure(0.0, strain=5e-4)
+    fcc = [lattices.fcc_failure(mu, layers=4) for mu in (0.0, 0.25, 0.5)]
     rec.checks += [
         Check("Hertz simple cubic, 5^3 spheres at 1 MPa: mean contact force [N] against p (L/n)^2",
               cubic["force"], cubic["exact"]["force"], 0.01),
@@ -26,13 +26,15 @@ def t25_lattices(out: Path, quick: bool) -> Record:
               cubic["volumetric_strain"], cubic["exact"]["volumetric_strain"], 0.01),
         Check("Hertz simple cubic: Love-Weber mean stress [Pa] against the walls' boundary stress",
               cubic["love_weber"], cubic["boundary"], 0.02),
-        Check("frictionless FCC, 108 spheres: largest sigma_1 / sigma_3 against Thornton's 2 (1 + mu) / (1 - mu)",
-              fcc["ratio"], fcc["thornton"], 0.02),
+        *(Check(f"FCC cell, 32 spheres, mu = {f['mu']:g}: largest sigma_1 / sigma_3 against Thornton's "
+                "2 (1 + mu) / (1 - mu)", f["ratio"], f["thornton"], 0.02) for f in fcc),
     ]
     fig, (ax_fcc, ax_sc) = plt.subplots(1, 2, figsize=(9.6, 4.0), constrained_layout=True)
-    strain, ratio = np.array(fcc["series"]).T
-    ax_fcc.plot(strain * 1e3, ratio, "-", label="graindem, servo walls: sigma3 held, z at 0.5 1/s")
-    ax_fcc.axhline(fcc["thornton"], color="k", ls="--", lw=1, label="Thornton 1979, mu = 0: 2")
+    for f in fcc:
+        strain, ratio = np.array(f["series"]).T
+        line, = ax_fcc.plot(strain * 1e3, ratio, "-", label=f"graindem, mu = {f['mu']:g}")
+        ax_fcc.axhline(f["thornton"], color=line.get_color(), ls="--", lw=1)
+    ax_fcc.plot([], [], "k--", lw=1, label="Thornton 1979: 2 (1 + mu) / (1 - mu)")
     forces = np.array(cubic["contact_forces"])
     pairs = np.array(cubic["pairs"])
     ax_sc.plot(np.flatnonzero(pairs), forces[pairs], ".", ms=3, label="sphere-sphere contacts")
@@ -45,10 +47,11 @@ def t25_lattices(out: Path, quick: bool) -> Record:
     ax_sc.grid(alpha=0.3)
     ax_sc.legend(fontsize=8)
     _finish_figure(fig, ax_fcc, out, rec, "axial strain [1e-3]", "sigma_z / sigma_3",
-                   "T25: frictionless FCC to failure; Hertz simple cubic at 1 MPa")
-    rec.notes = ("The walls are frictionless planes driven by graindem.servo to the target stresses; the closed forms "
-                 "are in graindem.experiments.lattices. Thornton (1979, Geotechnique 29:441) gives the failure of an "
-                 "FCC array of rigid spheres; with friction the walls cannot stand in for the rest of the array (a "
-                 "sphere on a wall misses the shear its mirror image would carry), so the frictional cases need a "
-                 "periodic cell, which graindem's servo does not drive yet: only mu = 0 is checked here.")
+                   "T25: FCC cells to failure; Hertz simple cubic at 1 MPa")
+    rec.notes = ("The simple cubic packing is compressed by frictionless walls, the FCC arrays in a periodic cell, "
+                 "both driven by graindem.servo to the target stresses; the closed forms are in "
+                 "graindem.experiments.lattices. Thornton (1979, Geotechnique 29:441) gives the failure of an FCC "
+                 "array of rigid spheres; the cell has every sphere alike, so the ratio holds to first order in "
+                 "overlap over diameter. Between walls the frictional arrays fail early (2.94 for mu = 0.25, 4.28 "
+                 "for mu = 0.5): a sphere on a wall misses the shear its mirror image would carry.")
     return rec
