@@ -77,6 +77,8 @@ class Stage:
     reset_strain : measure the box's strains from the start of this stage
     remove_walls : the walls (indices) taken away at the stage's start, as a gate is lifted
         (:meth:`Simulation.remove_walls`)
+    output_every : the outputs of :func:`run_stages` write every this many steps from this stage on; None keeps
+        their trigger
     start : anything else to change at the start, a function of the simulation
     """
 
@@ -91,6 +93,7 @@ class Stage:
     gravity: tuple[float, float, float] | None = None
     reset_strain: bool = False
     remove_walls: tuple[int, ...] = ()
+    output_every: int | None = None
     start: Callable | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
@@ -101,6 +104,17 @@ class Stage:
         if self.until is not None and not (self.max_time is not None and self.max_time > 0.0):
             raise InputError("a stage that ends on convergence needs max_time > 0 [s], after which it fails",
                              key=f"stage[{self.name}].max_time")
+        if self.output_every is not None and self.output_every < 1:
+            raise InputError(f"must be >= 1 step, got {self.output_every!r}", key=f"stage[{self.name}].output_every")
+
+    def longest(self, dt: float) -> int:
+        """The most steps the stage can take with the step dt [s]: its steps, its time, or its max_time."""
+        if self.steps is not None:
+            return self.steps
+        if self.time is not None:
+            return round(self.time / dt)
+        assert self.max_time is not None  # a stage that converges has one (__post_init__)
+        return math.ceil(self.max_time / dt)
 
 
 def with_friction(model: ContactModel, friction: float | Mapping[tuple[int, int], float]) -> ContactModel:
@@ -134,9 +148,12 @@ def _diagnosis(stage: Stage, sim, servo: Servo | None, unbalanced: float) -> str
     return "; ".join(parts)
 
 
-def _apply(sim, stage: Stage, servo: Servo | None, starting: bool) -> None:
+def _apply(sim, stage: Stage, servo: Servo | None, outputs: Sequence, starting: bool) -> None:
     """Make the changes of ``stage`` (at its start; ``starting`` False when a restart passes over it again: the
-    strain origin and the integral then come from the checkpoint)."""
+    strain origin and the integral then come from the checkpoint, the walls that are gone are gone in it)."""
+    if stage.output_every is not None:
+        for obs in outputs:
+            obs.every, obs.interval = stage.output_every, None
     if stage.friction is not None:
         sim.change_contact(with_friction(sim.contact, stage.friction))
     if stage.gravity is not None:
@@ -162,8 +179,7 @@ def _run_stage(sim, stage: Stage, everyone: list, servo: Servo | None, should_st
     state = sim.protocol_state
     start = int(state["start"])
     if stage.until is None:
-        steps = stage.steps if stage.steps is not None else round(float(stage.time) / sim.dt)  # type: ignore[arg-type]
-        left = start + steps - sim.step_count
+        left = start + stage.longest(sim.dt) - sim.step_count
         return sim.run(left, everyone, should_stop) == left
     until = stage.until
     assert stage.max_time is not None
@@ -184,10 +200,13 @@ def _run_stage(sim, stage: Stage, everyone: list, servo: Servo | None, should_st
 
 def run_stages(sim, stages: Sequence[Stage], observers: Sequence = (), servo: Servo | None = None,
                after: Callable | None = None, should_stop: Callable[[], bool] | None = None,
-               resume: bool = False) -> list[dict]:
+               resume: bool = False, outputs: Sequence = (), progress: Callable | None = None) -> list[dict]:
     """Run ``stages`` one after the other, firing ``observers`` (and the ``servo``, which fires first: it sets
     the walls' velocities for the next step); ``after(sim, stage)`` is called at the end of each stage;
     ``should_stop`` is asked after every step (:meth:`Simulation.run`), and a yes ends the run there.
+    ``outputs``, some of the observers, take a stage's ``output_every``; ``progress(stage, steps)``, if given,
+    makes an observer that a stage fires besides them and closes at its end (a progress bar of the stage's
+    :meth:`Stage.longest` steps from where it stands).
 
     Where the run stands is kept in :attr:`Simulation.protocol_state` (the stage, its first step, the steps
     converged in a row, and the servo's :meth:`~graindem.servo.Servo.saved` arrays), which checkpoints
@@ -204,19 +223,25 @@ def run_stages(sim, stages: Sequence[Stage], observers: Sequence = (), servo: Se
     done: list[dict] = []
     for k, stage in enumerate(stages):
         if resume_at is not None and k < resume_at:
-            _apply(sim, stage, servo, starting=False)  # what it changed holds in the later stages
+            _apply(sim, stage, servo, outputs, starting=False)  # what it changed holds in the later stages
             continue
         if resume_at is not None and k == resume_at:
-            _apply(sim, stage, servo, starting=False)
+            _apply(sim, stage, servo, outputs, starting=False)
             if servo is not None:
                 servo.load(saved)
         else:
-            _apply(sim, stage, servo, starting=True)
+            _apply(sim, stage, servo, outputs, starting=True)
             state.update({"stage": np.array(k), "start": np.array(sim.step_count), "held": np.array(0)})
         if servo is not None:
             state.update({f"servo.{name}": value for name, value in servo.saved(copy=False).items()})
-        if not _run_stage(sim, stage, everyone, servo, should_stop):
-            return done
+        bar = None if progress is None else progress(stage, int(state["start"]) + stage.longest(sim.dt)
+                                                     - sim.step_count)
+        try:
+            if not _run_stage(sim, stage, everyone + ([bar] if bar is not None else []), servo, should_stop):
+                return done
+        finally:
+            if bar is not None:
+                bar.close()
         start = int(state["start"])
         log.info("stage %s ended after %d steps at t = %.6g s", stage.name, sim.step_count - start, sim.time)
         done.append({"stage": stage.name, "steps": sim.step_count - start, "time": sim.time})

@@ -75,7 +75,8 @@ def run_scenario(scenario: Scenario | None, out_dir: str | Path, *, allow_unphys
     output = scenario.output
     trigger = {"every": output["every"], "interval": output.get("interval")}
     # the inlets first: the writers then see the particles added in a step
-    observers: list = scenario.make_inlets()
+    inlets = scenario.make_inlets()
+    observers: list = list(inlets)
     checkpoints = None
     if scenario.checkpoint is not None:
         checkpoints = CheckpointWriter(out, scenario.checkpoint["every"], scenario.checkpoint["keep"],
@@ -102,6 +103,8 @@ def run_scenario(scenario: Scenario | None, out_dir: str | Path, *, allow_unphys
             servo = scenario.staged.make_servo(sim, first=len(scenario.walls))
             if output["thermo"]:
                 observers.append(ServoCsv(out / "servo.csv", servo, **trigger))
+        # the writers, whose trigger a stage's output_every changes: all but the inlets and the checkpoints
+        outputs = [obs for obs in observers if obs is not checkpoints and obs not in inlets]
     elif progress:
         assert steps is not None
         observers.append(ProgressBar(sim, steps))
@@ -112,8 +115,10 @@ def run_scenario(scenario: Scenario | None, out_dir: str | Path, *, allow_unphys
     previous = _catch_signals(received)
     try:
         if scenario.staged is not None:
+            bar = (lambda stage, steps: ProgressBar(sim, steps, description=f"stage {stage.name}")) if progress \
+                else None
             stages = run_stages(sim, scenario.staged.stages, observers, servo, should_stop=lambda: bool(received),
-                                resume=state is not None)
+                                resume=state is not None, outputs=outputs, progress=bar)
         else:
             assert steps is not None
             sim.run(steps, observers, should_stop=lambda: bool(received))

@@ -69,6 +69,8 @@ STAGE_SCHEMA: dict[str, dict[str, Key]] = {
         "reset_strain": Key("bool", "measure the box's strains from the start of this stage", False),
         "remove_walls": Key("list", "the [[wall]]s (their indices, 0 for the first) taken away at the stage's "
                                     "start, as a gate is lifted: they touch nothing from then on"),
+        "output_every": Key("int", "the [output] files are written every this many steps from this stage on",
+                            minimum=1),
         **_axis_keys(None),
     },
 }
@@ -177,7 +179,8 @@ def parse_staged_run(data: dict[str, Any], simulation: dict[str, Any], names: di
         stages.append(Stage(t["name"], steps=t["steps"], time=t["duration"], until=until, max_time=t["max_time"],
                             servo=controls, friction=t["friction"], max_rate=t["max_rate"],
                             gravity=None if t["gravity"] is None else tuple(t["gravity"]),
-                            reset_strain=t["reset_strain"], remove_walls=tuple(gone)))
+                            reset_strain=t["reset_strain"], remove_walls=tuple(gone),
+                            output_every=t["output_every"]))
     if not stages:
         raise InputError("a [servo] table needs [[stage]]s: they say how long the run lasts", key="stage")
     return StagedRun(servo, tuple(stages), material)

@@ -66,3 +66,29 @@ def test_a_restart_in_the_middle_of_a_stage_ends_where_the_run_ends(tmp_path):
     _, end_again = read_checkpoint(sorted((tmp_path / "again").glob("checkpoint-*.npz"))[-1])
     np.testing.assert_array_equal(end_again["particles.position"], end["particles.position"])
     np.testing.assert_array_equal(end_again["walls.point"], end["walls.point"])
+
+
+def test_a_stage_changes_the_output_rate_and_each_stage_gets_its_own_progress(tmp_path, monkeypatch):
+    """The short column collapse: energy.csv every 1000 steps while it settles, every 250 once the gate is lifted
+    ([[stage]] output_every); with --progress each stage has a bar of its own steps (tqdm writes nothing to a
+    stderr that is not a terminal, so the bars are counted here)."""
+    from graindem import runner
+
+    data = tomllib.loads((EXAMPLE.parents[1] / "column_collapse" / "column_collapse.toml").read_text())
+    data["fill"][0]["box_max"] = [0.006, 0.008, 0.0]
+    data["stage"][0] = {"name": "settle", "steps": 3000}
+    data["stage"][1].update(duration=0.01, output_every=250)
+    data["output"] = {"every": 1000, "particles": False, "contacts": False, "vtk": False}
+    bars = []
+    real = runner.ProgressBar
+
+    def counted(sim, steps, description):
+        bars.append((description, steps))
+        return real(sim, steps, enabled=False, description=description)
+
+    monkeypatch.setattr(runner, "ProgressBar", counted)
+    summary = run_scenario(parse_scenario(data), tmp_path, progress=True)
+    collapse = summary["stages"][1]["steps"]
+    assert bars == [("stage settle", 3000), ("stage collapse", collapse)]
+    steps = np.loadtxt(tmp_path / "energy.csv", delimiter=",", skiprows=3, usecols=0)
+    np.testing.assert_array_equal(steps, [0, 1000, 2000, 3000, *range(3250, 3000 + collapse + 1, 250)])
