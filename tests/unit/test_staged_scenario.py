@@ -92,3 +92,29 @@ def test_a_stage_changes_the_output_rate_and_each_stage_gets_its_own_progress(tm
     assert bars == [("stage settle", 3000), ("stage collapse", collapse)]
     steps = np.loadtxt(tmp_path / "energy.csv", delimiter=",", skiprows=3, usecols=0)
     np.testing.assert_array_equal(steps, [0, 1000, 2000, 3000, *range(3250, 3000 + collapse + 1, 250)])
+
+
+def test_a_restart_of_a_stress_controlled_cell_ends_where_the_run_ends(tmp_path):
+    """The periodic-cell triaxial example, about a hundred spheres and 5000 steps: a checkpoint taken while the
+    servo compacts the cell carries the box, its rate of stretching and the servo's state, and the restart ends
+    bit for bit where the uninterrupted run ends."""
+    data = tomllib.loads((EXAMPLE.parent / "triaxial_cell.toml").read_text())
+    data["fill"][0]["box_max"] = [0.0055] * 3
+    for axis in "xyz":
+        data["simulation"][f"periodic_{axis}"] = [0.0, 0.0065]
+    data["stage"][0] = {"name": "compaction", "steps": 3000}
+    data["stage"][1] = {"name": "test friction", "friction": 0.5, "reset_strain": True, "steps": 1000}
+    data["stage"][2]["duration"] = 2e-4  # 1000 steps
+    data["output"] = {"every": 500, "vtk": False, "particles": False}
+    data["checkpoint"] = {"every": 2000, "keep": 10}
+    whole = run_scenario(parse_scenario(copy.deepcopy(data)), tmp_path / "whole")
+    assert [s["steps"] for s in whole["stages"]] == [3000, 1000, 1000]
+    _, middle = read_checkpoint(tmp_path / "whole" / "checkpoint-000002000.npz")
+    assert np.all(middle["box.rate"] < 0.0) and np.all(middle["box.period"] < 0.0065)  # compacting
+    run_scenario(None, tmp_path / "again", restart=tmp_path / "whole" / "checkpoint-000002000.npz")
+    _, end = read_checkpoint(tmp_path / "whole" / "checkpoint-000005000.npz")
+    _, end_again = read_checkpoint(tmp_path / "again" / "checkpoint-000005000.npz")
+    for key in end:
+        assert np.array_equal(end[key], end_again[key]), key
+    log = np.genfromtxt(tmp_path / "whole" / "servo.csv", delimiter=",", names=True, skip_header=2)
+    assert set(log["stage"]) == {0, 1, 2} and np.all(log["z_target"][log["stage"] == 2] == 2.0)
