@@ -18,8 +18,9 @@ rows (inertial number I, stiffness number kappa), which the summary reports as t
 
     python -m graindem.experiments.cell_triaxial DIR [--particles 400] [--strain 0.3] [--workers 2]
 
-writes ``DIR/cell_triaxial.json`` (one entry per run, written as each ends, so an interrupted study keeps what
-ran) and ``DIR/cell_triaxial.png``.
+writes ``DIR/cell_triaxial.json`` (the summary and one entry per run, its rows left out), ``DIR/cell_rows.json``
+(the runs with their rows, which the figure and a rerun read: a rerun runs only what is missing) and
+``DIR/cell_triaxial.png``; both files are written as each run ends, so an interrupted study keeps what ran.
 """
 
 from __future__ import annotations
@@ -31,8 +32,6 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from ..io import atomic_write_text
 from .seeds import Spread
@@ -107,6 +106,13 @@ def plot(runs: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def _save(runs: list[dict], path: Path, rows_path: Path) -> None:
+    """The runs with their rows to ``rows_path``, the summary and the runs without them to ``path``."""
+    atomic_write_text(rows_path, json.dumps(runs) + "\n")
+    bare = [{k: v for k, v in run.items() if k != "rows"} for run in runs]
+    atomic_write_text(path, json.dumps({"summary": summarise(runs), "runs": bare}, indent=1) + "\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m graindem.experiments.cell_triaxial")
     parser.add_argument("out", type=Path)
@@ -117,8 +123,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cases", nargs="*", default=list(CASES), choices=list(CASES))
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    path = args.out / "cell_triaxial.json"
-    runs = json.loads(path.read_text())["runs"] if path.exists() else []
+    path, rows_path = args.out / "cell_triaxial.json", args.out / "cell_rows.json"
+    runs = json.loads(rows_path.read_text()) if rows_path.exists() else []
     done = {(r["case"], r["seed"]) for r in runs}
     jobs = [(case, seed) for case in args.cases for seed in range(1, args.seeds + 1) if (case, seed) not in done]
     with ProcessPoolExecutor(args.workers) as pool:
@@ -132,13 +138,14 @@ def main(argv: list[str] | None = None) -> int:
                   f"{r['phi_peak']:.2f}, critical {r['phi_critical']:.2f} +- {r['phi_critical_std']:.2f}, psi "
                   f"{r['psi_peak']:.2f} deg, I <= {r['inertial_number_max']:.1e}, "
                   f"kappa >= {r['stiffness_number_min']:.0f}", flush=True)
-            atomic_write_text(path, json.dumps({"runs": runs, "summary": summarise(runs)}, indent=1) + "\n")
+            _save(runs, path, rows_path)
+    _save(runs, path, rows_path)
     if runs:
         plot(runs, args.out / "cell_triaxial.png")
     for case, s in summarise(runs).items():
         print(case + ": " + ", ".join(f"{k} {v['mean']:.2f} +- {v['sem']:.2f}" for k, v in s.items()
                                       if isinstance(v, dict)))
-    return 0 if all(math.isfinite(r["phi_peak"]) for r in runs) and np.all([r["rows"] for r in runs]) else 1
+    return 0 if runs and all(math.isfinite(r["phi_peak"]) for r in runs) else 1
 
 
 if __name__ == "__main__":
