@@ -76,14 +76,34 @@ class PeriodicBox:
     def __init__(self, periodic: Iterable | None, dimension: int, cutoff: float, shear_rate: float = 0.0):
         self.lo, self.period = _periodic_box(periodic, dimension, cutoff)
         self.cutoff = float(cutoff)
-        self.shear = np.array([0.0, float(shear_rate) * self.period[1]])
+        self.shear = np.zeros(2)
         self.shear_travel = 0.0
         self.rate = np.zeros(3)
         if shear_rate != 0.0:
-            if not (math.isfinite(shear_rate) and self.period[0] > 0.0 and self.period[1] >= 3.0 * cutoff):
-                raise InputError(
-                    f"Lees-Edwards shear needs a finite rate and a box periodic along x and y, at least three "
-                    f"cut-offs ({3.0 * cutoff:.4g} m) high along y; set periodic_x and periodic_y", key="shear_rate")
+            self._check_shear(float(shear_rate))
+            self.shear[1] = float(shear_rate) * self.period[1]
+
+    def _check_shear(self, shear_rate: float) -> None:
+        if not (math.isfinite(shear_rate) and self.period[0] > 0.0 and self.period[1] >= 3.0 * self.cutoff):
+            raise InputError(
+                f"Lees-Edwards shear needs a finite rate and a box periodic along x and y, at least three "
+                f"cut-offs ({3.0 * self.cutoff:.4g} m) high along y; set periodic_x and periodic_y", key="shear_rate")
+        if shear_rate != 0.0 and np.any(self.rate != 0.0):
+            raise InputError("a stretching box is not also sheared: hold its axes fixed first", key="shear_rate")
+
+    def set_shear(self, shear_rate: float, particles: Particles) -> float:
+        """Shear the box at ``shear_rate`` [1/s] from now on (Lees-Edwards; 0 stops it): the images one period up
+        along y slide along x at shear_rate L_y, and the free particles' velocities take the change of the
+        streaming flow, (new - old) (y - c_y) along x, which keeps their fluctuations. Returns the kinetic energy
+        this changed [J], which the ledger books with the boundary's work."""
+        self._check_shear(float(shear_rate))
+        old = self.shear[1] / self.period[1]
+        self.shear[1] = float(shear_rate) * self.period[1]
+        p = particles
+        free = ~p.fixed
+        before = p.kinetic_energy()
+        p.velocity[free, 0] += (float(shear_rate) - old) * (p.position[free, 1] - self.lo[1] - 0.5 * self.period[1])
+        return p.kinetic_energy() - before
 
     @property
     def moves(self) -> bool:

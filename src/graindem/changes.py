@@ -1,5 +1,6 @@
 """What may change between the steps of a run, as the stages of a test change it (:mod:`graindem.protocol`):
-the contact parameters, gravity, the walls that are there, and the rate at which a periodic cell stretches.
+the contact parameters, gravity, the walls that are there, and the rates at which a periodic cell stretches and
+shears.
 Each change keeps the energy ledger closed. :class:`graindem.simulation.Simulation` has these as methods."""
 
 from __future__ import annotations
@@ -94,3 +95,9 @@ class Changes:
         stress-controlled cell, :class:`graindem.servo.StressCell`); the kinetic energy that the change of the
         affine flow gives the particles is booked as the boundary's work."""
         self.books.shear += self.box.set_rate(rate, self.particles)
+
+    def set_shear_rate(self, shear_rate: float) -> None:
+        """Shear the periodic box at ``shear_rate`` [1/s] from now on, Lees-Edwards (:meth:`PeriodicBox.set_shear`;
+        a stage of simple shear after a cell's compaction); the kinetic energy that the change of the streaming
+        flow gives the particles is booked as the boundary's work."""
+        self.books.shear += self.box.set_shear(shear_rate, self.particles)

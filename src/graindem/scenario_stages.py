@@ -71,6 +71,8 @@ STAGE_SCHEMA: dict[str, dict[str, Key]] = {
                                     "start, as a gate is lifted: they touch nothing from then on"),
         "output_every": Key("int", "the [output] files are written every this many steps from this stage on",
                             minimum=1),
+        "shear_rate": Key("float", "Lees-Edwards simple shear of the periodic box from this stage on [1/s] (0 "
+                                   "stops it); every axis of a [servo] must be fixed by then"),
         **_axis_keys(None),
     },
 }
@@ -156,6 +158,7 @@ def parse_staged_run(data: dict[str, Any], simulation: dict[str, Any], names: di
             if not np.all(np.asarray(servo["box_max"])[:dimension] > np.asarray(servo["box_min"])[:dimension]):
                 raise InputError("must exceed box_min along every axis", key="servo.box_max")
     stages = []
+    modes = {a: servo[a] for a in AXES[:dimension]} if servo is not None else {}
     for k, raw in enumerate(raw_stages):
         path = f"stage[{k}]"
         t = validate_table(raw, STAGE_SCHEMA["stage"], path)
@@ -173,6 +176,14 @@ def parse_staged_run(data: dict[str, Any], simulation: dict[str, Any], names: di
             raise InputError(f"give indices of [[wall]]s, 0 to {n_walls - 1}; got {gone!r}",
                              key=f"{path}.remove_walls")
         controls = _controls(t, dimension, path)
+        modes.update({a: c.mode for a, c in (controls or {}).items()})
+        if t["shear_rate"] is not None:
+            if simulation["periodic_x"] is None or simulation["periodic_y"] is None:
+                raise InputError("Lees-Edwards shear needs simulation.periodic_x and periodic_y",
+                                 key=f"{path}.shear_rate")
+            if any(mode != "fixed" for mode in modes.values()):
+                raise InputError("a sheared cell does not also stretch: set every axis of the servo to fixed in "
+                                 "this stage or before", key=f"{path}.shear_rate")
         if servo is None and (controls or t["max_rate"] is not None or t["reset_strain"]):
             raise InputError("the stage changes the servo, but the scenario has no [servo] table", key=path)
         until = Converged(t["stress_error"], t["unbalanced"], t["hold"], t["check_every"]) if t["converge"] else None
@@ -180,7 +191,7 @@ def parse_staged_run(data: dict[str, Any], simulation: dict[str, Any], names: di
                             servo=controls, friction=t["friction"], max_rate=t["max_rate"],
                             gravity=None if t["gravity"] is None else tuple(t["gravity"]),
                             reset_strain=t["reset_strain"], remove_walls=tuple(gone),
-                            output_every=t["output_every"]))
+                            output_every=t["output_every"], shear_rate=t["shear_rate"]))
     if not stages:
         raise InputError("a [servo] table needs [[stage]]s: they say how long the run lasts", key="stage")
     return StagedRun(servo, tuple(stages), material)

@@ -337,9 +337,11 @@ class StressCell(Servo):
     def __init__(self, sim, controls: Mapping[str, AxisControl | tuple], max_rate: float, gain: float | None = None,
                  every: int = 10):
         d = sim.dimension
-        if not np.all(sim.box.period[:d] > 0.0) or sim.box.shear[1] != 0.0:
-            raise InputError(f"a stress-controlled cell needs a box periodic along all {d} axes and no Lees-Edwards "
-                             "shear: set periodic_x, periodic_y" + (", periodic_z" if d == 3 else ""), key="servo")
+        # a sheared cell (a stage of simple shear) is held with every axis fixed: PeriodicBox.set_rate refuses
+        # to stretch it
+        if not np.all(sim.box.period[:d] > 0.0):
+            raise InputError(f"a stress-controlled cell needs a box periodic along all {d} axes: set periodic_x, "
+                             "periodic_y" + (", periodic_z" if d == 3 else ""), key="servo")
         super().__init__(sim, controls, max_rate, gain, every)
 
     def lengths(self, sim) -> NDArray[np.float64]:

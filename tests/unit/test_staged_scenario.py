@@ -118,3 +118,32 @@ def test_a_restart_of_a_stress_controlled_cell_ends_where_the_run_ends(tmp_path)
         assert np.array_equal(end[key], end_again[key]), key
     log = np.genfromtxt(tmp_path / "whole" / "servo.csv", delimiter=",", names=True, skip_header=2)
     assert set(log["stage"]) == {0, 1, 2} and np.all(log["z_target"][log["stage"] == 2] == 2.0)
+
+
+def test_a_cell_compacted_by_the_servo_can_then_be_sheared_at_constant_volume(tmp_path):
+    """[[stage]] shear_rate after a cell's compaction: the servo holds every axis, the images slide
+    (Lees-Edwards), the particles take the streaming flow, a restart in the sheared stage ends bit for bit where
+    the run ends; a stage that would shear a cell the servo still stretches is refused before any work."""
+    data = tomllib.loads((EXAMPLE.parent / "triaxial_cell.toml").read_text())
+    data["fill"][0]["box_max"] = [0.0055] * 3
+    for axis in "xyz":
+        data["simulation"][f"periodic_{axis}"] = [0.0, 0.0065]
+    data["stage"] = [{"name": "compaction", "steps": 2000},
+                     {"name": "simple shear", "x": "fixed", "y": "fixed", "z": "fixed", "shear_rate": 50.0,
+                      "steps": 2000}]
+    data["output"] = {"every": 500, "vtk": False, "particles": False}
+    data["checkpoint"] = {"every": 3000, "keep": 10}
+    refused = copy.deepcopy(data)
+    del refused["stage"][1]["z"]
+    with pytest.raises(InputError, match="does not also stretch") as error:
+        parse_scenario(refused)
+    assert error.value.key == "stage[1].shear_rate"
+    run_scenario(parse_scenario(copy.deepcopy(data)), tmp_path / "whole")
+    _, end = read_checkpoint(tmp_path / "whole" / "checkpoint-000004000.npz")
+    assert end["box.shear"][1] == pytest.approx(50.0 * end["box.period"][1])
+    assert np.all(end["box.rate"] == 0.0)
+    assert end["box.shear"][0] == pytest.approx(2000 * 2e-7 * end["box.shear"][1], rel=1e-9)
+    run_scenario(None, tmp_path / "again", restart=tmp_path / "whole" / "checkpoint-000003000.npz")
+    _, again = read_checkpoint(tmp_path / "again" / "checkpoint-000004000.npz")
+    for key in end:
+        assert np.array_equal(end[key], again[key]), key
