@@ -320,12 +320,11 @@ def _compiled_loops(extended: bool, ledger: bool) -> tuple[Twins, Twins]:
         pair marked CROSSED (-1); energy (C, NENERGY) the chunk's energy sums (zeros without ``ledger``); period
         (3,): box lengths of periodic axes [m] (0 elsewhere), along which the separation is the one to the nearest
         image; shear (2,): Lees-Edwards offset [m] and velocity [m/s] along x of the images one period up along y
-        (zeros without shear); rate (3,): dL/dt of the periods [m/s] of a stretching box (zeros without). A contact
-        with an image that moves (:func:`graindem._kernels.vec3.image_velocity`, u) is driven by the moving
-        boundary: its work, f . u dt, is booked as WALL_WORK, as is the work of a fixed particle (zero inverse mass)
-        that moves or turns, f . v_c dt with v_c its contact point's velocity. live (P,) uint32 is work space: the
-        pairs each chunk hands to the law. With ``record``, each acting pair's row of report (P, NREPORT) receives
-        what it did (a report of no rows will do without).
+        (zeros without shear); rate (3,): dL/dt of the periods of a stretching box [m/s]. A contact with an image
+        that moves (u, :func:`graindem._kernels.vec3.image_velocity`) is driven by the boundary: its work f . u dt
+        is booked as WALL_WORK, as is the work of a fixed particle (zero inverse mass) that moves or turns, f . v_c
+        dt with v_c its contact point's velocity. live (P,) uint32 is work space: the pairs each chunk hands to the
+        law. With ``record``, each acting pair's row of report (P, NREPORT) receives what it did (none will do).
         """
         n_chunks = f_pool.shape[0] - 1
         tau = 0.5 * dt
