@@ -70,8 +70,10 @@ def test_mohr_coulomb_fit_recovers_a_line():
     assert angle == pytest.approx(30.0) and c == pytest.approx(1e4)
 
 
-def test_a_biaxial_test_of_discs_holds_its_confinement_in_2d():
-    sample = triaxial.Sample(particles=200, dimension=2, p0=100.0, seed=2)  # 100 N/m: kappa = k_n / p = 2000
+@pytest.mark.parametrize("boundary", ["walls", "cell"])
+def test_a_biaxial_test_of_discs_holds_its_confinement_in_2d(boundary):
+    sample = triaxial.Sample(particles=200, dimension=2, p0=100.0, seed=2,  # 100 N/m: kappa = k_n / p = 2000
+                             boundary=boundary)
     out = triaxial.run(sample, axial_strain=0.03)
     lateral = np.array([r["sigma_x"] for r in out["rows"][1:]])
     # as in the triaxial test: the mean holds, a single row may not. A slip event in 200 discs drops the
