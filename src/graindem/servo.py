@@ -357,7 +357,7 @@ class StressCell(Servo):
         d = self.dimension
         volume = self.volume(sim)
         c = sim.contacts()
-        self.stress = np.diag(stress(sim, volume))[:d].copy()
+        self.stress = np.diag(stress(sim, volume, c))[:d].copy()
         pairs = c["j"] >= 0
         p = sim.particles
         i, j = c["i"][pairs], c["j"][pairs]

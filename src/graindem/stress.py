@@ -18,16 +18,17 @@ from numpy.typing import NDArray
 __all__ = ["stress"]
 
 
-def stress(sim, volume: float | None = None) -> NDArray[np.float64]:
+def stress(sim, volume: float | None = None, contacts: dict | None = None) -> NDArray[np.float64]:
     """(3, 3) stress [Pa], compression positive, over ``volume`` [m^3] (2D: area [m^2]); by default the
-    periodic box's (every axis of the simulation's dimension periodic)."""
+    periodic box's (every axis of the simulation's dimension periodic). ``contacts``: those of the last step
+    (:meth:`Simulation.contacts`) when the caller has read them already."""
     p = sim.particles
     if volume is None:
         lengths = sim.box.period[: sim.dimension]
         if not np.all(lengths > 0.0):
             raise ValueError("give the volume: the box is not periodic along every axis")
         volume = float(np.prod(lengths))
-    c = sim.contacts()
+    c = sim.contacts() if contacts is None else contacts
     pairs = c["j"] >= 0
     i, j = c["i"][pairs], c["j"][pairs]
     branch = (p.radius[i] + p.radius[j] - c["overlap"][pairs])[:, None] * c["normal"][pairs]
