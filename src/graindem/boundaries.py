@@ -48,6 +48,13 @@ def _periodic_box(periodic: Iterable | None, dimension: int, cutoff: float) -> t
     return lo, period
 
 
+def _kick(particles: Particles, which: NDArray[np.bool_], change: NDArray[np.float64]) -> float:
+    """Add ``change`` [m/s] to the velocities of the particles ``which``; the kinetic energy it changed [J]."""
+    before = particles.kinetic_energy()
+    particles.velocity[which] += change
+    return particles.kinetic_energy() - before
+
+
 class PeriodicBox:
     """The box [lo, lo + period) along its periodic axes (period 0 along the others), and the Lees-Edwards
     shear u_x = shear_rate y across it.
@@ -101,9 +108,9 @@ class PeriodicBox:
         self.shear[1] = float(shear_rate) * self.period[1]
         p = particles
         free = ~p.fixed
-        before = p.kinetic_energy()
-        p.velocity[free, 0] += (float(shear_rate) - old) * (p.position[free, 1] - self.lo[1] - 0.5 * self.period[1])
-        return p.kinetic_energy() - before
+        change = np.zeros((np.count_nonzero(free), 3))
+        change[:, 0] = (float(shear_rate) - old) * (p.position[free, 1] - self.lo[1] - 0.5 * self.period[1])
+        return _kick(p, free, change)
 
     @property
     def moves(self) -> bool:
@@ -146,11 +153,8 @@ class PeriodicBox:
             return 0.0
         p = particles
         free = ~p.fixed
-        before = p.kinetic_energy()
         length = np.where(self.period > 0.0, self.period, 1.0)
-        centre = self.lo + 0.5 * self.period
-        p.velocity[free] += change / length * (p.position[free] - centre)
-        return p.kinetic_energy() - before
+        return _kick(p, free, change / length * (p.position[free] - (self.lo + 0.5 * self.period)))
 
     def wrap(self, particles: Particles, gravity: NDArray[np.float64]) -> tuple[float, float]:
         """Centres back into [lo, lo + L) along the periodic axes (contacts and histories are unchanged:
@@ -182,9 +186,7 @@ class PeriodicBox:
         if np.any(moved):
             potential = float(np.sum(p.mass[moved] * (shift[moved] @ gravity)))
             if np.any(self.rate != 0.0):
-                before = p.kinetic_energy()
-                p.velocity[moved] += periods[moved] * self.rate
-                kinetic += p.kinetic_energy() - before
+                kinetic += _kick(p, moved, periods[moved] * self.rate)
         p.position += shift
         return kinetic, potential
 
