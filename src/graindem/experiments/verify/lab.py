@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .checks import Check, Record
-from .plots import _finish_figure, plt
+from .plots import _finish_figure, _label_panel, plt
 
 
 def t25_lattices(out: Path, quick: bool) -> Record:
@@ -42,10 +42,7 @@ def t25_lattices(out: Path, quick: bool) -> Record:
     ax_sc.axhline(cubic["exact"]["force"], color="k", ls="--", lw=1, label="p (L/n)^2, L from the Hertz overlaps")
     ax_sc.set_ylim(0.99 * cubic["exact"]["force"], 1.01 * cubic["exact"]["force"])  # the check's tolerance
     ax_sc.ticklabel_format(axis="y", useOffset=False)
-    ax_sc.set_xlabel("contact")
-    ax_sc.set_ylabel("normal force [N]")
-    ax_sc.grid(alpha=0.3)
-    ax_sc.legend(fontsize=8)
+    _label_panel(ax_sc, "contact", "normal force [N]")
     _finish_figure(fig, ax_fcc, out, rec, "axial strain [1e-3]", "sigma_z / sigma_3",
                    "T25: FCC cells to failure; Hertz simple cubic at 1 MPa")
     rec.notes = ("The simple cubic packing is compressed by frictionless walls, the FCC arrays in a periodic cell, "

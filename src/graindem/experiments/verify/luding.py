@@ -11,7 +11,7 @@ import numpy as np
 
 from ...contact.luding import LudingImpact
 from .checks import Bound, Check, Record
-from .plots import _finish_figure, plt
+from .plots import _finish_figure, _label_panel, plt
 from .scenarios import _run, _scenario
 
 RADIUS, DENSITY, K_LOADING = 1e-3, 2500.0, 1e3
@@ -98,11 +98,8 @@ def t24_luding(out: Path, quick: bool) -> Record:
                  label="unloading k_2 (delta - delta_0)")
     ax_loop.plot(hh * 1e6, -kc * hh * 1e3, "-", lw=1, label="adhesive -k_c delta")
     ax_loop.plot(h * 1e6, f * 1e3, ".", ms=3, label="graindem, one step each")
-    ax_loop.set_xlabel("overlap [um]")
-    ax_loop.set_ylabel("normal force [mN]")
     ax_loop.set_ylim(1.3 * float(f.min()) * 1e3, 1.1 * peak * 1e3)
-    ax_loop.grid(alpha=0.3)
-    ax_loop.legend(fontsize=7)
+    _label_panel(ax_loop, "overlap [um]", "normal force [mN]", legend_size=7)
     _finish_figure(fig, ax_e, out, rec, "k_2 / k_1", "restitution",
                    "T24: Luding's law, restitution and force-overlap loop (k_2 = 4 k_1, k_c = k_1 / 2)")
     rec.notes = ("Luding (2008), Granular Matter 10:235: loading along k_1, unloading and reloading along k_2 from "

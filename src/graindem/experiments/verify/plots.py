@@ -39,13 +39,19 @@ def _plot(path: Path, title: str, xlabel: str, ylabel: str, theory: list[tuple],
     plt.close(fig)
 
 
-def _finish_figure(fig, ax, out: Path, rec: Record, xlabel: str, ylabel: str, title: str) -> None:
-    """Label, grid and legend; save as DIR/<test name>.png, the record's figure."""
+def _label_panel(ax, xlabel: str, ylabel: str, legend_size: float = 8) -> None:
+    """Axis labels, a light grid and the legend of one panel."""
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=legend_size)
+
+
+def _finish_figure(fig, ax, out: Path, rec: Record, xlabel: str, ylabel: str, title: str) -> None:
+    """Label, grid and legend (:func:`_label_panel`) and title ``ax``; save as DIR/<test name>.png, the record's
+    figure."""
+    _label_panel(ax, xlabel, ylabel)
+    ax.set_title(title, fontsize=10)
     rec.figure = f"{rec.name}.png"
     save_figure(fig, out / rec.figure)
     plt.close(fig)
