@@ -170,9 +170,10 @@ class Servo(Observer):
         """(dimension,) L_k, the box's size [m]."""
         raise NotImplementedError
 
-    def measure(self, sim) -> NDArray[np.float64]:  # pragma: no cover - interface
+    def measure(self, sim, contacts: dict | None = None) -> NDArray[np.float64]:  # pragma: no cover - interface
         """The boundary's stress of each axis from the contacts of the last step [Pa]; also kept in :attr:`stress`,
-        with :attr:`elastic_stress` and the stiffness M."""
+        with :attr:`elastic_stress` and the stiffness M. ``contacts``: all of them (:meth:`Simulation.contacts`),
+        when the caller has read them already."""
         raise NotImplementedError
 
     def _apply(self, sim, rate: NDArray[np.float64]) -> None:  # pragma: no cover - interface
@@ -299,10 +300,14 @@ class StressBox(Servo):
         k = np.arange(self.dimension)
         return sim.walls.point[self.walls[:, 1], k] - sim.walls.point[self.walls[:, 0], k]
 
-    def measure(self, sim) -> NDArray[np.float64]:
+    def measure(self, sim, contacts: dict | None = None) -> NDArray[np.float64]:
         """The boundary stress of each axis from the wall contacts of the last step (module docstring) [Pa]; also
         kept in :attr:`stress` and :attr:`wall_stress`, with :attr:`elastic_stress` and the walls' stiffness."""
-        c = sim.contacts(walls_only=True)
+        if contacts is None:
+            c = sim.contacts(walls_only=True)
+        else:
+            on_walls = contacts["j"] < 0
+            c = {k: v[on_walls] for k, v in contacts.items()}
         wall = -1 - c["j"]
         push = np.einsum("ck,ck->c", c["force"], sim.walls.normal[wall])
         m = len(sim.walls)
@@ -348,7 +353,7 @@ class StressCell(Servo):
         """(dimension,) the cell's periods [m]."""
         return sim.box.period[: self.dimension].copy()
 
-    def measure(self, sim) -> NDArray[np.float64]:
+    def measure(self, sim, contacts: dict | None = None) -> NDArray[np.float64]:
         """The Love-Weber stress of each axis over the cell, kinetic part included, from the contacts of the last
         step [Pa] (2D: [N/m]); also kept in :attr:`stress`, with :attr:`elastic_stress` (the contact part less the
         normal dashpots) and the affine stiffness M."""
@@ -356,7 +361,7 @@ class StressCell(Servo):
 
         d = self.dimension
         volume = self.volume(sim)
-        c = sim.contacts()
+        c = sim.contacts() if contacts is None else contacts
         self.stress = np.diag(stress(sim, volume, c))[:d].copy()
         pairs = c["j"] >= 0
         p = sim.particles
@@ -399,9 +404,9 @@ class ServoCsv(Observer):
         from .lab import invariants, love_weber, mechanical_coordination, porosity, sliding_fraction, unbalanced_force
 
         servo = self.servo
-        boundary = servo.measure(sim)
-        volume = servo.volume(sim)
         c = sim.contacts()
+        boundary = servo.measure(sim, c)
+        volume = servo.volume(sim)
         contact, _ = love_weber(sim, volume, c)
         strain = servo.strain(sim)
         row = [sim.step_count, sim.time, int(sim.protocol_state.get("stage", -1))]

@@ -136,8 +136,8 @@ def state(sim: Simulation, servo: Servo, sample: Sample) -> dict:
     """Where the test stands: axial (the last axis) and volumetric strain, the boundary and the Love-Weber stresses
     of each axis, p, q, q/p, porosity, void ratio, coordination, sliding, the quasi-static numbers."""
     volume = servo.volume(sim)
-    boundary = servo.measure(sim)
     c = sim.contacts()
+    boundary = servo.measure(sim, c)
     contact, kinetic = love_weber(sim, volume, c)
     dim = sample.dimension
     lw = np.diag(contact)[:dim]
